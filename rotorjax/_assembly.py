@@ -1,0 +1,91 @@
+"""Global matrices: element matrices computed vectorised and scattered."""
+
+import equinox as eqx
+import jax.numpy as jnp
+import numpy as np
+from jax import Array
+
+from ._dofs import DOF_PER_NODE, node_dofs, translation_dofs
+from ._elements.shaft import shaft_matrices, stack_shafts
+
+
+class SystemMatrices(eqx.Module):
+    """The assembled linear model at one speed (all arrays ``(ndof, ndof)``).
+
+    Equation of motion at spin ``speed`` (rad/s)::
+
+        M q'' + (C + speed G) q' + (K + speed K_v + s K_h) q = f
+
+    - `M`: mass (shaft, disks, seal fluid inertia).
+    - `C`: damping (supports, external dampers, internal viscous ``C_v``, seals).
+    - `G`: gyroscopic matrix (skew), multiplied by the speed.
+    - `K`: stiffness (shaft ``cos g_h K_b``, supports, linearised seals at `speed`).
+    - `K_v`: circulatory matrix of internal viscous damping per unit speed.
+    - `K_h`: hysteretic circulatory matrix; ``s`` is the sign of the rotating-frame
+      whirl frequency (``s = -1``: the paper's constant-coefficient form).
+    - `speed`: the speed the speed-dependent coefficients were evaluated at.
+    """
+
+    M: Array
+    C: Array
+    G: Array
+    K: Array
+    K_v: Array
+    K_h: Array
+    speed: Array
+
+    def damping(self):
+        """``C + speed G``."""
+        return self.C + self.speed * self.G
+
+    def stiffness(self, hysteretic_sign=-1.0):
+        """``K + speed K_v + s K_h``."""
+        return self.K + self.speed * self.K_v + hysteretic_sign * self.K_h
+
+
+def _shaft_index(n_elements: int) -> np.ndarray:
+    """(n_el, 8) global DOF indices of each element's two nodes."""
+    return np.stack([np.concatenate([node_dofs(i), node_dofs(i + 1)]) for i in range(n_elements)])
+
+
+def _scatter(target, index, blocks):
+    return target.at[index[:, :, None], index[:, None, :]].add(blocks)
+
+
+def assemble(rotor, speed=0.0, include_seals=True) -> SystemMatrices:
+    """Assemble the global matrices of `rotor` at `speed` (rad/s).
+
+    Speed enters through tabulated support coefficients and the linearised seal
+    coefficients; the gyroscopic and circulatory terms are returned per unit
+    speed and combined by `SystemMatrices.damping` / `.stiffness`.
+
+    **Arguments:**
+
+    - `rotor`: a `Rotor`.
+    - `speed`: rotor speed, rad/s (a scalar; may be traced).
+    - `include_seals`: add the seals linearised about the centred position
+      (``False`` when a nonlinear integrator applies the seal force itself).
+    """
+    speed = jnp.asarray(speed, dtype=float)
+    n = rotor.ndof
+    zeros = jnp.zeros((n, n))
+    idx = _shaft_index(len(rotor.shaft_elements))
+    el = shaft_matrices(**stack_shafts(rotor.shaft_elements))
+    M, K, G = (_scatter(zeros, idx, el[k]) for k in ("M", "K", "G"))
+    C, K_v, K_h = (_scatter(zeros, idx, el[k]) for k in ("C_v", "K_v", "K_h"))
+    for d in rotor.disk_elements:
+        dm, dg = d.matrices()
+        i = node_dofs(d.n)
+        M = M.at[np.ix_(i, i)].add(dm)
+        G = G.at[np.ix_(i, i)].add(dg)
+    supports = rotor.bearing_elements + (rotor.seal_elements if include_seals else ())
+    for b in supports:
+        bk, bc, bm = b.matrices(speed)
+        i = translation_dofs(b.n)
+        K = K.at[np.ix_(i, i)].add(bk)
+        C = C.at[np.ix_(i, i)].add(bc)
+        M = M.at[np.ix_(i, i)].add(bm)
+    return SystemMatrices(M=M, C=C, G=G, K=K, K_v=K_v, K_h=K_h, speed=speed)
+
+
+assemble_jit = eqx.filter_jit(assemble)

@@ -1,0 +1,56 @@
+"""Isotropic linear-elastic material."""
+
+import equinox as eqx
+import jax.numpy as jnp
+from jax import Array
+
+from ._checks import require
+
+
+class Material(eqx.Module):
+    """An isotropic material, ROSS style: density plus any two of E, G_s, Poisson.
+
+    **Arguments:**
+
+    - `rho`: density, kg/m^3.
+    - `E`: Young's modulus, Pa.
+    - `G_s`: shear modulus, Pa.
+    - `Poisson`: Poisson's ratio (dimensionless); the third of E, G_s, Poisson
+      follows from ``G_s = E / (2 (1 + Poisson))``.
+    - `name`: a label, not used in computation.
+
+    **Raises:** `ValueError` unless exactly two of E, G_s, Poisson are given, or
+    if a value is non-physical (rho, E, G_s <= 0, Poisson outside (-1, 0.5)).
+    """
+
+    rho: Array
+    E: Array
+    G_s: Array
+    name: str = eqx.field(static=True, default="material")
+
+    def __init__(self, rho, E=None, G_s=None, Poisson=None, name="material"):
+        given = [v is not None for v in (E, G_s, Poisson)]
+        if sum(given) != 2:
+            names = [n for n, g in zip(("E", "G_s", "Poisson"), given) if g]
+            raise ValueError(
+                f"Material(E, G_s, Poisson): got {names or 'none'}; give exactly two of "
+                "E, G_s and Poisson, the third follows from G_s = E / (2 (1 + Poisson))."
+            )
+        require(lambda v: v > 0, rho, "Material.rho", "density must be positive (kg/m^3)")
+        if Poisson is not None:
+            require(lambda v: (v > -1) & (v < 0.5), Poisson, "Material.Poisson",
+                    "Poisson's ratio must lie in (-1, 0.5)")
+        if E is None:
+            E = 2 * jnp.asarray(G_s) * (1 + jnp.asarray(Poisson))
+        elif G_s is None:
+            G_s = jnp.asarray(E) / (2 * (1 + jnp.asarray(Poisson)))
+        require(lambda v: v > 0, E, "Material.E", "Young's modulus must be positive (Pa)")
+        require(lambda v: v > 0, G_s, "Material.G_s", "shear modulus must be positive (Pa)")
+        self.rho = jnp.asarray(rho, dtype=float)
+        self.E = jnp.asarray(E, dtype=float)
+        self.G_s = jnp.asarray(G_s, dtype=float)
+        self.name = name
+
+    @property
+    def Poisson(self) -> Array:
+        return self.E / (2 * self.G_s) - 1
