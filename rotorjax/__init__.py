@@ -10,13 +10,29 @@ import jax as _jax
 _jax.config.update("jax_enable_x64", True)
 
 from . import examples as examples  # noqa: E402
+from ._analysis.campbell import CampbellResults as CampbellResults  # noqa: E402
+from ._analysis.campbell import campbell as campbell  # noqa: E402
+from ._analysis.critical_speeds import CriticalSpeedResults as CriticalSpeedResults  # noqa: E402
+from ._analysis.critical_speeds import critical_speeds as critical_speeds  # noqa: E402
 from ._analysis.modal import ModalResults as ModalResults  # noqa: E402
 from ._analysis.modal import modal as modal  # noqa: E402
+from ._analysis.stability import StabilityThresholdResults as StabilityThresholdResults  # noqa: E402
+from ._analysis.stability import stability_threshold as stability_threshold  # noqa: E402
+from ._analysis.unbalance import ForcedResponseResults as ForcedResponseResults  # noqa: E402
+from ._analysis.unbalance import unbalance_response as unbalance_response  # noqa: E402
 from ._assembly import SystemMatrices as SystemMatrices  # noqa: E402
 from ._assembly import assemble as assemble  # noqa: E402
 from ._dofs import DOF_NAMES as DOF_NAMES  # noqa: E402
 from ._elements.bearing import BearingElement as BearingElement  # noqa: E402
+from ._elements.black_childs import ChildsCoefficients as ChildsCoefficients  # noqa: E402
+from ._elements.black_childs import ChildsDimensionless as ChildsDimensionless  # noqa: E402
+from ._elements.black_childs import black_childs as black_childs  # noqa: E402
+from ._elements.black_childs import black_childs_from_reynolds as black_childs_from_reynolds  # noqa: E402
 from ._elements.disk import DiskElement as DiskElement  # noqa: E402
+from ._elements.unbalance import Unbalance as Unbalance  # noqa: E402
+from ._elements.seal import AbstractMuszynskaSeal as AbstractMuszynskaSeal  # noqa: E402
+from ._elements.seal import BlackChildsSeal as BlackChildsSeal  # noqa: E402
+from ._elements.seal import MuszynskaSeal as MuszynskaSeal  # noqa: E402
 from ._elements.shaft import ShaftElement as ShaftElement  # noqa: E402
 from ._material import Material as Material  # noqa: E402
 from ._rotor import Rotor as Rotor  # noqa: E402

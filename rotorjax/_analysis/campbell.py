@@ -1,0 +1,86 @@
+"""Campbell diagram: modes over a vector of speeds, tracked by MAC."""
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+from jax import Array
+
+from .modal import modal
+
+
+class CampbellResults(eqx.Module):
+    """Modal results over speeds (leading axis = speed).
+
+    - `speeds`: (n_speeds,) rad/s.
+    - `wd`, `wn`, `log_dec`, `damping_ratio`: (n_speeds, num_modes), sorted by
+      ``wd`` at each speed.
+    - `whirl`: (n_speeds, num_modes) int (+1 forward, -1 backward, 0 mixed).
+    - `order`: (n_speeds, num_modes) int; ``wd[s, order[s, j]]`` follows mode
+      ``j`` of the first speed through the sweep (MAC tracking).
+    - `mac`: (n_speeds, num_modes) MAC of each tracked mode with itself at the
+      previous speed (1 = unchanged shape).
+    """
+
+    speeds: Array
+    wd: Array
+    wn: Array
+    log_dec: Array
+    damping_ratio: Array
+    whirl: Array
+    order: Array
+    mac: Array
+
+    def tracked(self, field="wd"):
+        """``field`` reordered so that column ``j`` follows one mode over speed."""
+        values = getattr(self, field)
+        return jnp.take_along_axis(values, self.order, axis=1)
+
+
+def mac_matrix(a, b):
+    """Modal assurance criterion between complex shapes ``a`` (m, n) and ``b`` (k, n)."""
+    num = jnp.abs(jnp.conj(a) @ b.T) ** 2
+    return num / (jnp.sum(jnp.abs(a) ** 2, -1)[:, None] * jnp.sum(jnp.abs(b) ** 2, -1)[None, :])
+
+
+def _greedy_assign(mac):
+    """Assign each previous mode (row) a distinct current mode (column), highest MAC first."""
+    m = mac.shape[0]
+
+    def body(_, carry):
+        mac_left, assign, value = carry
+        flat = jnp.argmax(mac_left)
+        i, j = flat // m, flat % m
+        assign = assign.at[i].set(j)
+        value = value.at[i].set(mac_left[i, j])
+        mac_left = mac_left.at[i, :].set(-1.0).at[:, j].set(-1.0)
+        return mac_left, assign, value
+
+    init = (mac, jnp.zeros(m, int), jnp.zeros(m))
+    _, assign, value = jax.lax.fori_loop(0, m, body, init)
+    return assign, value
+
+
+def campbell(rotor, speeds, num_modes=12, hysteretic="rotating_frame") -> CampbellResults:
+    """Modal analysis at every speed of `speeds` (rad/s) at once.
+
+    All speeds are solved in one vectorised call (`jax.vmap`); a `lax.scan`
+    then follows each mode from speed to speed by the modal assurance
+    criterion of its complex shape, so crossing and veering modes keep their
+    identity (`CampbellResults.tracked`).
+
+    **Arguments:** `rotor`; `speeds` (n_speeds,) rad/s; `num_modes` (static);
+    `hysteretic` as in `modal`.
+    """
+    speeds = jnp.asarray(speeds, dtype=float)
+    res = jax.vmap(lambda s: modal(rotor, s, num_modes, hysteretic))(speeds)
+
+    def track(prev, shapes):
+        prev_shapes, prev_order = prev
+        mac = mac_matrix(prev_shapes, shapes)
+        assign, value = _greedy_assign(mac)
+        return (shapes[assign], assign), (assign, value)
+
+    first = (res.mode_shapes[0], jnp.arange(num_modes))
+    _, (order, mac) = jax.lax.scan(track, first, res.mode_shapes)
+    return CampbellResults(speeds=speeds, wd=res.wd, wn=res.wn, log_dec=res.log_dec,
+                           damping_ratio=res.damping_ratio, whirl=res.whirl, order=order, mac=mac)
