@@ -14,15 +14,18 @@ class SystemMatrices(eqx.Module):
 
     Equation of motion at spin ``speed`` (rad/s)::
 
-        M q'' + (C + speed G) q' + (K + speed K_v + s K_h) q = f
+        M q'' + (C + speed G) q' + (K + speed K_v - s K_h) q = f
 
     - `M`: mass (shaft, disks, seal fluid inertia).
     - `C`: damping (supports, external dampers, internal viscous ``C_v``, seals).
     - `G`: gyroscopic matrix (skew), multiplied by the speed.
     - `K`: stiffness (shaft ``cos g_h K_b``, supports, linearised seals at `speed`).
     - `K_v`: circulatory matrix of internal viscous damping per unit speed.
-    - `K_h`: hysteretic circulatory matrix; ``s`` is the sign of the rotating-frame
-      whirl frequency (``s = -1``: the paper's constant-coefficient form).
+    - `K_h`: hysteretic circulatory matrix (same sense as ``K_v``: it feeds
+      forward whirl); ``s`` is the sign of the whirl frequency seen in the
+      rotating frame. ``s = -1`` (supercritical forward or backward whirl) is the
+      paper's constant-coefficient form (eq. 9); ``s = +1`` (forward whirl
+      faster than the spin) reverses the term, which then damps.
     - `speed`: the speed the speed-dependent coefficients were evaluated at.
     """
 
@@ -39,8 +42,8 @@ class SystemMatrices(eqx.Module):
         return self.C + self.speed * self.G
 
     def stiffness(self, hysteretic_sign=-1.0):
-        """``K + speed K_v + s K_h``."""
-        return self.K + self.speed * self.K_v + hysteretic_sign * self.K_h
+        """``K + speed K_v - s K_h`` (``s = -1``: the paper's constant form)."""
+        return self.K + self.speed * self.K_v - hysteretic_sign * self.K_h
 
 
 def _shaft_index(n_elements: int) -> np.ndarray:

@@ -60,18 +60,51 @@ def _design_factor(k, values):
     return jnp.interp(k, jnp.asarray(DESIGN_K), jnp.asarray(values))
 
 
-def turbopump(k=6.5e7, seal=False):
+# Seal (paper Table 1) and the fluid, which the paper leaves unspecified: nu =
+# 1.093e-6 m^2/s (Table 1) is water near 17 C, so rho = 1000 kg/m^3 is assumed;
+# the pressure drop and inlet loss are assumptions too (calibrated later).
+SEAL_NODE = 3
+SEAL_LENGTH = 0.021
+SEAL_RADIUS = 0.0453
+SEAL_CLEARANCE = 0.15e-3
+SEAL_TAU0, SEAL_B, SEAL_N = 0.49, 0.5, 2.5
+SEAL_NU = 1.093e-6
+SEAL_RHO = 1000.0
+SEAL_DP = 3.0e6
+SEAL_Z = 0.1
+UNBALANCE_ECCENTRICITY = 0.01e-3  # m, the pump-end (impeller) disk
+
+
+def turbopump_seal(seal_length=SEAL_LENGTH, seal_radius=SEAL_RADIUS, dP=SEAL_DP):
+    """The paper's impeller seal at node 3: Muszynska law with Black-Childs
+    coefficients at the analysis speed; the clearance scales with the radius
+    (constant clearance/radius ratio, as in the paper's Fig. 12 study)."""
+    from ._elements.seal import BlackChildsSeal
+
+    c = SEAL_CLEARANCE * seal_radius / SEAL_RADIUS
+    return BlackChildsSeal(SEAL_NODE, seal_length, seal_radius, c, dP, SEAL_RHO, SEAL_NU,
+                           z=SEAL_Z, tau0=SEAL_TAU0, b=SEAL_B, n_exp=SEAL_N, tag="impeller seal")
+
+
+def turbopump_unbalance():
+    """The paper's unbalance: 0.01 mm mass eccentricity of the impeller disk."""
+    from ._elements.unbalance import Unbalance
+
+    return [Unbalance(3, TURBOPUMP_IMPELLER["m"] * UNBALANCE_ECCENTRICITY, 0.0)]
+
+
+def turbopump(k=6.5e7, seal=False, seal_length=SEAL_LENGTH, seal_radius=SEAL_RADIUS, dP=SEAL_DP):
     """The turbopump rotor of the paper at turbine-end support stiffness `k` (N/m).
 
     44 DOF (11 nodes); disks at nodes 3 (impeller) and 9 (turbine); bearings at
     node 4 (6.5e7 N/m) and node 7 (`k`); external dampers at nodes 3, 5, 7, 8
     and internal damping scaled between the paper's two designs (k = 6.5e7 and
-    1.5e7) by linear interpolation in `k`. `k` may be traced (jit, grad, vmap).
+    1.5e7) by linear interpolation in `k`. With ``seal=True`` the impeller seal
+    (`turbopump_seal`) acts at node 3. `k`, `seal_length`, `seal_radius` and
+    `dP` may be traced (jit, grad, vmap).
     """
     import jax.numpy as jnp
 
-    if seal:
-        raise NotImplementedError("turbopump(seal=True) needs the seal model")
     mat = steel()
     fi = _design_factor(k, INTERNAL_DAMPING_FACTOR)
     fe = _design_factor(k, EXTERNAL_DAMPING_FACTOR)
@@ -82,4 +115,5 @@ def turbopump(k=6.5e7, seal=False):
     bearings = [BearingElement(4, kxx=TURBOPUMP_PUMP_BEARING, cxx=0.0, tag="pump bearing"),
                 BearingElement(7, kxx=jnp.asarray(k, dtype=float), cxx=0.0, tag="turbine bearing")]
     dampers = [BearingElement(n, kxx=0.0, cxx=c * fe, tag=f"damper {n}") for n, c in TURBOPUMP_DAMPERS.items()]
-    return Rotor(shaft, disks, bearings + dampers)
+    seals = [turbopump_seal(seal_length, seal_radius, dP)] if seal else []
+    return Rotor(shaft, disks, bearings + dampers, seals)

@@ -57,7 +57,8 @@ def state_matrix(M, C, K):
 
 
 def eig_differentiable(A):
-    """Eigen-decomposition whose eigenvalues carry exact first derivatives.
+    """Eigenvalues, right vectors V and left vectors W = V^-1; the eigenvalues
+    carry exact first derivatives.
 
     ``jnp.linalg.eig`` cannot differentiate eigenvectors, so the decomposition is
     computed without gradients and the eigenvalues are re-attached to ``A``
@@ -70,7 +71,7 @@ def eig_differentiable(A):
     W = jnp.linalg.inv(V)
     dA = (A - A0).astype(V.dtype)
     lam = lam + jnp.einsum("ki,ij,jk->k", W, dA, V)
-    return lam, V
+    return lam, V, W
 
 
 def whirl_measures(shapes):
@@ -101,12 +102,22 @@ def _normalise(shapes):
 
 
 def _candidates(sm, hysteretic_sign):
-    """All oscillatory eigenpairs of one linear system, unsorted."""
-    lam, V = eig_differentiable(state_matrix(sm.M, sm.damping(), sm.stiffness(hysteretic_sign)))
+    """All eigenpairs of one linear system, unsorted, with left vectors."""
+    lam, V, W = eig_differentiable(state_matrix(sm.M, sm.damping(), sm.stiffness(hysteretic_sign)))
     n = sm.M.shape[0]
     shapes = _normalise(jax.lax.stop_gradient(V[:n].T))
     frac, whirl = whirl_measures(shapes)
-    return lam, shapes, frac, whirl
+    return lam, V, W, shapes, frac, whirl
+
+
+def rotating_frame_sign(wd, frac, speed):
+    """Sign of the rotating-frame whirl frequency, weighted by the whirl mix.
+
+    A forward orbit at ``wd`` is seen at ``wd - speed`` in the rotating frame, a
+    backward one at ``-wd - speed`` (always negative):
+    ``s = frac sign(wd - speed) - (1 - frac)``.
+    """
+    return frac * jnp.sign(wd - speed) - (1 - frac)
 
 
 def modal(rotor, speed=0.0, num_modes=12, hysteretic="rotating_frame") -> ModalResults:
@@ -117,16 +128,20 @@ def modal(rotor, speed=0.0, num_modes=12, hysteretic="rotating_frame") -> ModalR
     ``wd = Im lambda``; always exactly ``num_modes`` of them (``valid`` marks
     padding when fewer exist).
 
-    Hysteretic damping (``eta_h``) acts in the rotating frame, so its
-    circulatory sign is the sign of the whirl frequency seen there,
-    ``s = sign(w_whirl - speed)`` for forward and ``-1`` for backward whirl:
+    Hysteretic damping (``eta_h``) acts in the rotating frame, so the sign of
+    its circulatory term is the sign ``s`` of the whirl frequency seen there
+    (`rotating_frame_sign`): ``sign(wd - speed)`` for forward whirl, ``-1``
+    for backward whirl. Policies:
 
-    - ``"rotating_frame"`` (default): each mode is taken from the eigen-solution
-      whose sign is consistent with its own whirl (two eigen-solves). Forward
-      modes whirling faster than the spin are damped by ``eta_h``, as they are
-      physically; the constant form would call high-order FE modes unstable.
+    - ``"rotating_frame"`` (default): each mode gets its own ``s``. The
+      eigenproblem is solved without the term, and each eigenvalue is shifted by
+      ``s_k d_k``, ``d_k`` its exact first-order sensitivity to the hysteretic
+      matrix (error O(eta_h^2), ~1e-8 relative for the paper's eta_h = 1.5e-4).
+      Forward modes whirling faster than the spin are damped by ``eta_h``, as
+      they are physically; the constant form below would make high-order FE
+      modes look unstable.
     - ``"constant"``: the paper's constant-coefficient form (eq. 9), ``s = -1``
-      for every mode (what a time integration sees).
+      for every mode, solved exactly (what a time integration sees).
     - ``"none"``: drop the circulatory hysteretic term.
 
     **Arguments:**
@@ -141,21 +156,15 @@ def modal(rotor, speed=0.0, num_modes=12, hysteretic="rotating_frame") -> ModalR
     if hysteretic not in HYSTERETIC:
         raise ValueError(f"modal(hysteretic={hysteretic!r}) is invalid: use one of {HYSTERETIC}")
     sm = assemble(rotor, speed)
-    speed = sm.speed
+    sign = -1.0 if hysteretic == "constant" else 0.0
+    lam, V, W, shapes, frac, whirl = _candidates(sm, sign)
     if hysteretic == "rotating_frame" and rotor.has_hysteretic_damping:
-        lam_a, sh_a, fr_a, wh_a = _candidates(sm, -1.0)
-        lam_b, sh_b, fr_b, wh_b = _candidates(sm, +1.0)
-        fast_fwd = lambda lam, fr: (fr > 0.5) & (lam.imag > speed)
-        ok = jnp.concatenate([~fast_fwd(lam_a, fr_a), fast_fwd(lam_b, fr_b)])
-        lam = jnp.concatenate([lam_a, lam_b])
-        shapes = jnp.concatenate([sh_a, sh_b])
-        frac = jnp.concatenate([fr_a, fr_b])
-        whirl = jnp.concatenate([wh_a, wh_b])
-    else:
-        sign = 0.0 if hysteretic == "none" else -1.0
-        lam, shapes, frac, whirl = _candidates(sm, sign)
-        ok = jnp.ones(lam.shape, bool)
-    return _select(lam, shapes, frac, whirl, ok, speed, num_modes)
+        n = sm.M.shape[0]
+        dA_ds = jnp.zeros((2 * n, 2 * n)).at[n:, :n].set(jnp.linalg.solve(sm.M, sm.K_h))
+        d = jnp.einsum("ki,ij,jk->k", W, dA_ds.astype(V.dtype), V)
+        s = rotating_frame_sign(jax.lax.stop_gradient(lam.imag), frac, jax.lax.stop_gradient(sm.speed))
+        lam = lam + s * d
+    return _select(lam, shapes, frac, whirl, jnp.ones(lam.shape, bool), sm.speed, num_modes)
 
 
 def _select(lam, shapes, frac, whirl, ok, speed, num_modes):

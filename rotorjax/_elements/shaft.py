@@ -10,7 +10,7 @@ matrix is built from planar 4x4 matrices acting on the xz-plane vector
 
 Equation of motion of the assembled rotor spinning at ``speed`` (rad/s)::
 
-    M q'' + (C + C_v + speed G) q' + (cos(g_h) K + speed K_v + s sin(g_h) K_c) q = f
+    M q'' + (C + C_v + speed G) q' + (cos(g_h) K + speed K_v - s sin(g_h) K_c) q = f
 
 - ``G = 2 (Txz^T m_r Tyz - Tyz^T m_r Txz)``: gyroscopic matrix, ROSS sign
   (Nelson's G is its negative); forward whirl stiffens with speed.
@@ -26,9 +26,9 @@ Equation of motion of the assembled rotor spinning at ``speed`` (rad/s)::
   the moment-curvature relation rotated by the loss angle g_h,
   ``sin g_h = eta_h / sqrt(1 + eta_h^2)``. In the fixed frame it gives
   ``cos(g_h) K`` and the circulatory ``sin(g_h) K_c`` with ``K_c`` the
-  cross-plane bending stiffness. The sign ``s`` is the sign of the whirl
-  frequency seen in the rotating frame; ``s = -1`` is the paper's
-  constant-coefficient form (eq. 9). How analyses choose ``s`` is documented in
+  cross-plane bending stiffness, in the same sense as ``K_v``. ``s`` is the
+  sign of the whirl frequency seen in the rotating frame; ``s = -1`` is the
+  paper's constant-coefficient form (eq. 9). How analyses choose ``s`` is documented in
   ``rotorjax.modal``.
 
 References: Nelson, J. Mech. Des. 102 (1980) 793-803; Friswell et al.,

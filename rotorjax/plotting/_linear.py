@@ -1,0 +1,127 @@
+"""Figures of the linear analyses: Campbell, mode shapes, Bode, critical-speed map."""
+
+import matplotlib
+
+if matplotlib.get_backend().lower() not in ("agg", "module://matplotlib_inline.backend_inline"):
+    matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+_WHIRL_STYLE = {1: ("tab:red", "forward"), -1: ("tab:blue", "backward"), 0: ("tab:gray", "mixed")}
+
+
+def _finish(fig, path):
+    fig.tight_layout()
+    if path is not None:
+        fig.savefig(path, dpi=130)
+    return fig
+
+
+def campbell_diagram(results, critical=None, path=None, title="Campbell diagram"):
+    """Damped frequencies against speed, coloured by whirl, with the 1x line.
+
+    `results`: `CampbellResults`; `critical`: optional `CriticalSpeedResults`.
+    """
+    speeds = np.asarray(results.speeds)
+    wd = np.asarray(results.tracked("wd"))
+    whirl = np.asarray(results.tracked("whirl"))
+    fig, ax = plt.subplots(figsize=(7, 5))
+    seen = set()
+    for j in range(wd.shape[1]):
+        for code, (color, label) in _WHIRL_STYLE.items():
+            y = np.where(whirl[:, j] == code, wd[:, j], np.nan)
+            if np.all(np.isnan(y)):
+                continue
+            ax.plot(speeds, y, ".-", color=color, ms=3, lw=1,
+                    label=None if label in seen else label)
+            seen.add(label)
+    ax.plot(speeds, speeds, "k--", lw=1, label="1x (synchronous)")
+    if critical is not None:
+        w = np.asarray(critical.speed)
+        w = w[(w >= speeds.min()) & (w <= speeds.max())]
+        ax.plot(w, w, "ko", mfc="none", ms=8, label="forward critical speeds")
+    ax.set_xlabel("rotor speed (rad/s)")
+    ax.set_ylabel("damped natural frequency (rad/s)")
+    ax.set_ylim(0, np.nanmax(wd) * 1.05)
+    ax.set_title(title)
+    ax.legend(loc="upper left", fontsize=8)
+    ax.grid(alpha=0.3)
+    return _finish(fig, path)
+
+
+def mode_shapes(rotor, modal_results, modes=(0, 1, 2), path=None, title="Mode shapes"):
+    """Major-axis deflection of each node for the selected modes.
+
+    The plotted value is the real part of the x component after rotating each
+    mode so that its largest translation is real (a forward or backward
+    circular mode's deflected shape). Disk and bearing nodes are marked.
+    """
+    z = np.asarray(rotor.nodes_pos)
+    shapes = np.asarray(modal_results.mode_shapes)
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for j in modes:
+        x = shapes[j, 0::4]
+        y = shapes[j, 1::4]
+        amp = np.sqrt(np.abs(x) ** 2 + np.abs(y) ** 2)
+        sign = np.sign(np.real(x * np.conj(x[np.argmax(amp)])) + 1e-300)
+        v = sign * amp / amp.max()
+        wd = float(modal_results.wd[j])
+        code = int(modal_results.whirl[j])
+        ax.plot(z, v, "o-", label=f"mode {j + 1}: {wd:.1f} rad/s ({_WHIRL_STYLE[code][1]})")
+    for d in rotor.disk_elements:
+        ax.axvline(z[d.n], color="tab:green", lw=3, alpha=0.3)
+    for b in rotor.bearing_elements:
+        k = np.abs(np.asarray(b.coefficients[0])).max()
+        if k > 0:
+            ax.plot(z[b.n], -1.1, "k^", ms=10)
+    ax.axhline(0, color="k", lw=0.5)
+    ax.set_xlabel("axial position (m)")
+    ax.set_ylabel("normalised deflection")
+    ax.set_ylim(-1.2, 1.2)
+    ax.set_title(title + f" at {float(modal_results.speed):.0f} rad/s (green: disks, ▲: bearings)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    return _finish(fig, path)
+
+
+def unbalance_bode(results, dofs, labels=None, path=None, title="Unbalance response"):
+    """Amplitude (log) and phase against speed for the given global DOFs."""
+    speeds = np.asarray(results.speeds)
+    resp = np.asarray(results.response)
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    for i, dof in enumerate(dofs):
+        label = labels[i] if labels else f"dof {dof}"
+        a1.semilogy(speeds, np.abs(resp[:, dof]), label=label)
+        a2.plot(speeds, np.degrees(np.angle(resp[:, dof])), label=label)
+    a1.set_ylabel("amplitude (m)")
+    a2.set_ylabel("phase (deg)")
+    a2.set_xlabel("rotor speed (rad/s)")
+    a1.set_title(title)
+    a1.legend(fontsize=8)
+    for a in (a1, a2):
+        a.grid(alpha=0.3)
+    return _finish(fig, path)
+
+
+def critical_speed_map(stiffness, speeds, path=None, reference=None, title="Critical-speed map"):
+    """Forward critical speeds against support stiffness (log x).
+
+    `stiffness`: (n_k,) N/m; `speeds`: (n_k, n_modes) rad/s; `reference`:
+    optional (stiffness, speeds) pair plotted as markers (e.g. a paper's table).
+    """
+    k = np.asarray(stiffness)
+    w = np.asarray(speeds)
+    fig, ax = plt.subplots(figsize=(7, 5))
+    for j in range(w.shape[1]):
+        ax.plot(k, w[:, j], "-", label=f"critical speed {j + 1}")
+    if reference is not None:
+        kr, wr = (np.asarray(a) for a in reference)
+        ax.plot(kr, wr, "kx", ms=6, label="reference")
+    ax.set_xscale("log")
+    ax.set_xlabel("support stiffness (N/m)")
+    ax.set_ylabel("critical speed (rad/s)")
+    ax.set_title(title)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, which="both")
+    return _finish(fig, path)
