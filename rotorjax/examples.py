@@ -39,18 +39,33 @@ def rotor_example() -> Rotor:
 # pressure drop and fluid. The values below are a documented first guess
 # (total length 0.3 m, light short pump end), to be calibrated against the
 # paper's Table 3.
-TURBOPUMP_LENGTHS = (0.025, 0.025, 0.030, 0.030, 0.040, 0.040, 0.030, 0.030, 0.025, 0.025)
-TURBOPUMP_DIAMETERS = (0.025, 0.025, 0.030, 0.035, 0.035, 0.035, 0.035, 0.030, 0.030, 0.030)
-TURBOPUMP_IMPELLER = dict(m=1.5, Id=2.0e-3, Ip=3.0e-3)
-TURBOPUMP_TURBINE = dict(m=3.0, Id=4.0e-3, Ip=7.0e-3)
+def _turbopump_geometry():
+    """The turbopump geometry: the calibrated set shipped in
+    ``rotorjax/data/turbopump.json`` (see its ``"source"`` entry)."""
+    import json
+    from importlib import resources
+
+    with resources.files("rotorjax").joinpath("data/turbopump.json").open() as f:
+        return json.load(f)
+
+
+_GEOMETRY = _turbopump_geometry()
+TURBOPUMP_LENGTHS = tuple(_GEOMETRY["lengths"])
+TURBOPUMP_DIAMETERS = tuple(_GEOMETRY["diameters"])
+TURBOPUMP_IMPELLER = dict(_GEOMETRY["impeller"])
+TURBOPUMP_TURBINE = dict(_GEOMETRY["turbine"])
+TURBOPUMP_MATERIAL = dict(_GEOMETRY.get("material", dict(rho=7810.0, E=211e9, G_s=81.2e9)))
 TURBOPUMP_PUMP_BEARING = 6.5e7
 TURBOPUMP_DAMPERS = {3: 47.64, 5: 60.05, 7: 67.18, 8: 68.20}
-TURBOPUMP_ETA_V = 1700.0
+# eta_v: the paper's 1700 N s/m^2 times a calibration factor for the unknown
+# distribution of internal damping (Table 2's w_s at k = 6.5e7 fixes it).
+TURBOPUMP_ETA_V = 1700.0 * _GEOMETRY.get("eta_v_factor", 1.0)
 TURBOPUMP_ETA_H = 1.5e-4
-# Design 2 (k = 1.5e7) relative to design 1 (k = 6.5e7), the paper's section 4.
+# Design 2 (k = 1.5e7) relative to design 1 (k = 6.5e7), the paper's section 4:
+# external damping "2-3 times", internal damping "about 26 %".
 DESIGN_K = (1.5e7, 6.5e7)
-EXTERNAL_DAMPING_FACTOR = (2.5, 1.0)
-INTERNAL_DAMPING_FACTOR = (0.26, 1.0)
+EXTERNAL_DAMPING_FACTOR = (_GEOMETRY.get("external_damping_factor_design2", 2.5), 1.0)
+INTERNAL_DAMPING_FACTOR = (_GEOMETRY.get("internal_damping_factor_design2", 0.26), 1.0)
 
 
 def _design_factor(k, values):
@@ -70,8 +85,8 @@ SEAL_CLEARANCE = 0.15e-3
 SEAL_TAU0, SEAL_B, SEAL_N = 0.49, 0.5, 2.5
 SEAL_NU = 1.093e-6
 SEAL_RHO = 1000.0
-SEAL_DP = 3.0e6
-SEAL_Z = 0.1
+SEAL_DP = _GEOMETRY.get("seal", {}).get("dP", 3.0e6)
+SEAL_Z = _GEOMETRY.get("seal", {}).get("z", 0.1)
 UNBALANCE_ECCENTRICITY = 0.01e-3  # m, the pump-end (impeller) disk
 
 
@@ -105,7 +120,7 @@ def turbopump(k=6.5e7, seal=False, seal_length=SEAL_LENGTH, seal_radius=SEAL_RAD
     """
     import jax.numpy as jnp
 
-    mat = steel()
+    mat = Material(**TURBOPUMP_MATERIAL, name="turbopump shaft")
     fi = _design_factor(k, INTERNAL_DAMPING_FACTOR)
     fe = _design_factor(k, EXTERNAL_DAMPING_FACTOR)
     shaft = [ShaftElement(L, 0.0, d, mat, eta_v=TURBOPUMP_ETA_V * fi, eta_h=TURBOPUMP_ETA_H * fi)
