@@ -35,6 +35,13 @@ from ._elements.seal import BlackChildsSeal as BlackChildsSeal  # noqa: E402
 from ._elements.seal import MuszynskaSeal as MuszynskaSeal  # noqa: E402
 from ._elements.shaft import ShaftElement as ShaftElement  # noqa: E402
 from ._material import Material as Material  # noqa: E402
+from ._periodic.floquet import FloquetResults as FloquetResults  # noqa: E402
+from ._periodic.floquet import floquet as floquet  # noqa: E402
+from ._periodic.onset import OnsetResults as OnsetResults  # noqa: E402
+from ._periodic.onset import onset_speed as onset_speed  # noqa: E402
+from ._periodic.shooting import PeriodicResponse as PeriodicResponse  # noqa: E402
+from ._periodic.shooting import ShootingSettings as ShootingSettings  # noqa: E402
+from ._periodic.shooting import periodic_response as periodic_response  # noqa: E402
 from ._rotor import Rotor as Rotor  # noqa: E402
 
 __version__ = "0.1.0"
