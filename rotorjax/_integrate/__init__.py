@@ -1,0 +1,1 @@
+"""Nonlinear time integration: Newmark average acceleration, PDIM and the monolithic reference."""

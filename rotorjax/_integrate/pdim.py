@@ -1,0 +1,148 @@
+"""Partitioned direct integration (PDIM): Newmark with Newton on the seal coordinates only.
+
+Split ``q = (q1, q2)`` into the linear coordinates ``q1`` and the seal nodes'
+(x, y), ``q2`` (n2 = 2 per seal). The Newmark step ``Kbar dq = Fbar + E2 F_s``
+(incremental form, see `newmark`) is condensed exactly onto ``dq2``
+(REFERENCE.md §5.2, the corrected statement of the paper's eq. 19-22)::
+
+    P = Kbar11^-1 Kbar12                    (n1, n2)
+    S = Kbar22 - Kbar21 P                   (n2, n2) Schur complement
+    y = Kbar11^-1 Fbar1,  r = Fbar2 - Kbar21 y
+    S dq2 - r - F_s(q2, q2'(q2), q2''(q2)) = 0    (Newton, n2 unknowns)
+    dq1 = y - P dq2
+
+``Kbar11`` is nonsymmetric (gyroscopic, circulatory and cross-coupled terms),
+so it is LU-factorised, once per (rotor, speed, dt). The known-history load
+``Fbar = f_{n+1} + H s_n`` is linear in the old state ``s_n`` and in
+``(cos, sin)(speed t_{n+1})``, so ``y`` and ``r`` are pushed through the
+factorisation once for the columns of ``H`` and of the force amplitude, when
+the system is built: a step then costs one (ndof + n2, 3 ndof + 2) mat-vec,
+the n2-unknown Newton and the Newmark updates; no triangular solves. This is the
+same algebra as solving ``y = Kbar11^-1 Fbar1`` every step, applied to the
+operators instead of the vectors. With no seal (n2 = 0) a step is a plain
+linear Newmark step.
+
+**References:** the target paper's §3 (Bai, Xu & Wang); REFERENCE.md §5.2.
+"""
+
+import equinox as eqx
+import jax.numpy as jnp
+import jax.scipy.linalg as jsl
+import numpy as np
+from jax import Array
+
+from .newmark import (LinearModel, NewmarkCoefficients, NewmarkState, NewtonSettings, StepInfo,
+                      advance, effective_stiffness, history_operator, kinematics, newton_solve,
+                      predictor)
+
+
+class PDIMSystem(eqx.Module):
+    """Everything a PDIM step needs, factorised once.
+
+    - `model`: the `LinearModel` (matrices, unbalance, seals).
+    - `coeffs`: `NewmarkCoefficients` for the step ``dt``.
+    - `newton`: `NewtonSettings` of the seal solve.
+    - `operator`: (ndof + n2, 3 ndof + 2) maps
+      ``concat(q_n, q'_n, q''_n, cos(speed t_{n+1}), sin(speed t_{n+1}))`` to
+      ``(E1 y, r)``.
+    - `schur`: (n2, n2) the Schur complement ``S``, N/m.
+    - `coupling`: (ndof, n2) ``E2 - E1 P``: ``dq = E1 y + coupling dq2``.
+    """
+
+    model: LinearModel
+    coeffs: NewmarkCoefficients
+    newton: NewtonSettings
+    operator: Array
+    schur: Array
+    coupling: Array
+
+
+def _partition(model):
+    i2 = np.asarray(model.seal_dofs, dtype=int)
+    i1 = np.setdiff1d(np.arange(model.ndof), i2)
+    return i1, i2
+
+
+def pdim_system(model, dt, newton) -> PDIMSystem:
+    """Factorise the PDIM operators of `model` for step `dt` (s).
+
+    **Arguments:** `model`: a `LinearModel`; `dt`: time step, s; `newton`:
+    `NewtonSettings` for the seal coordinates.
+    """
+    c = NewmarkCoefficients(dt)
+    Kb = effective_stiffness(model, c)
+    i1, i2 = _partition(model)
+    n, n2 = model.ndof, len(i2)
+    lu = jsl.lu_factor(Kb[np.ix_(i1, i1)])
+    P = jsl.lu_solve(lu, Kb[np.ix_(i1, i2)]) if n2 else jnp.zeros((len(i1), 0))
+    K21 = Kb[np.ix_(i2, i1)]
+
+    def condense(X):  # loads (ndof, m) -> (E1 y, r) stacked (ndof + n2, m)
+        y = jsl.lu_solve(lu, X[i1])
+        r = X[i2] - K21 @ y
+        return jnp.concatenate([jnp.zeros((n, X.shape[1])).at[i1].set(y), r])
+
+    loads = jnp.concatenate([history_operator(model, c), model.force_re[:, None],
+                             -model.force_im[:, None]], axis=1)
+    coupling = jnp.zeros((n, n2)).at[i1].set(-P).at[i2].set(jnp.eye(n2))
+    return PDIMSystem(model=model, coeffs=c, newton=newton, operator=condense(loads),
+                      schur=Kb[np.ix_(i2, i2)] - K21 @ P, coupling=coupling)
+
+
+def _seal_residual(d2, params):
+    """``g = S dq2 - r - F_s`` and its Jacobian ``S - dF/dq - a1 dF/dq' - a0 dF/dq''``."""
+    S, r, (q2n, qd2n, qdd2n), model, c = params
+    q2 = q2n + d2
+    qd2, qdd2 = kinematics(c, d2, qd2n, qdd2n)
+    g = jnp.sum(S * d2, axis=1) - r - model.seal_force(q2, qd2, qdd2)  # fuses, unlike a dot
+    J = S - model.seal_jacobian(q2, qd2, qdd2, 1.0, c.a1, c.a0)
+    return g, J
+
+
+def linear_info(model) -> StepInfo:
+    """The `StepInfo` of a step without seals."""
+    zero = jnp.zeros((), dtype=model.M.dtype)
+    return StepInfo(converged=jnp.asarray(True), residual=zero, iterations=jnp.asarray(0),
+                    eccentricity=zero, seal=jnp.asarray(0))
+
+
+def seal_info(model, q2, converged, residual, iterations) -> StepInfo:
+    """The `StepInfo` of a nonlinear step whose seal DOFs ended at `q2`."""
+    ecc = model.eccentricity(q2)
+    return StepInfo(converged=converged, residual=residual, iterations=iterations,
+                    eccentricity=jnp.max(ecc), seal=jnp.argmax(ecc))
+
+
+def pdim_step_info(system: PDIMSystem, state: NewmarkState, t):
+    """One PDIM step from time `t` (s) to ``t + dt``: ``(new state, StepInfo)``.
+
+    Pure and traceable: it can be `jax.jacfwd`-ed (the seal Newton solve carries
+    its implicit derivative, see `newton_solve`) and `jax.vmap`-ed.
+    """
+    m, c = system.model, system.coeffs
+    w = m.speed * (t + c.dt)
+    z = system.operator @ jnp.concatenate([*state, jnp.stack([jnp.cos(w), jnp.sin(w)])])
+    Y, r = z[:m.ndof], z[m.ndof:]
+    if not m.seal_dofs:
+        return advance(c, state, Y), linear_info(m)
+    old2 = tuple(m.take_seal(v) for v in state)
+    guess = predictor(c, old2[1], old2[2])
+    d2, ok, res, it = newton_solve(_seal_residual, guess, (system.schur, r, old2, m, c),
+                                   system.newton, offset=old2[0])
+    info = seal_info(m, old2[0] + d2, ok, res, it)
+    return advance(c, state, Y + system.coupling @ d2), info
+
+
+def pdim_step(system: PDIMSystem, state: NewmarkState, t) -> NewmarkState:
+    """The PDIM step map ``state(t) -> state(t + dt)`` (see `pdim_step_info`)."""
+    return pdim_step_info(system, state, t)[0]
+
+
+class PDIM(eqx.Module):
+    """The PDIM time-stepping strategy (the default of `time_response`)."""
+
+    def build(self, model, dt, newton) -> PDIMSystem:
+        return pdim_system(model, dt, newton)
+
+    def step(self, system, state, t):
+        return pdim_step_info(system, state, t)

@@ -1,0 +1,346 @@
+"""Nonlinear time response of a rotor with seals: fixed-step Newmark by PDIM.
+
+`time_response` is a thin Python wrapper (argument checks, step counts,
+``throw``) around two jit-compiled halves: build the integration system once
+(assembly, LU factorisation), then integrate with one `lax.scan` over blocks of
+`save_every` steps, each an inner `lax.scan` of single steps. A fault (seal rub, Newton
+failure, non-finite state) is recorded once, with where and when it happened,
+and the state is frozen from then on, so no NaN propagates and the run still
+has a fixed shape under `jax.vmap`.
+
+**References:** REFERENCE.md §5.1-5.2; the target paper's §3.
+"""
+
+from functools import partial
+from typing import NamedTuple
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jax import Array
+
+from .._checks import concrete
+from .newmark import NewtonSettings, initial_state, linear_model
+from .pdim import PDIM
+
+SUCCESSFUL, SEAL_RUB, NEWTON_FAILED, NONFINITE = 0, 1, 2, 3
+# t_end must be n * dt to this relative tolerance (decimal inputs like 0.1 / 1e-4
+# are not exact in binary).
+STEP_COUNT_RTOL = 1e-9
+# Messages used when the failure is raised under jit/vmap, where the details
+# (time, node, residual) are traced; call with throw=False to read them.
+_TRACED_MESSAGES = (
+    "",
+    "time_response: a seal eccentricity reached 1 (rub). Call with throw=False and read "
+    "TimeResponse.message() for the node and time.",
+    "time_response: Newton did not converge on the seal coordinates. Reduce dt, raise "
+    "newton_max_iter or loosen newton_rtol/newton_atol; throw=False gives the step.",
+    "time_response: the state became non-finite. Reduce dt or check the model; throw=False "
+    "gives the step.",
+)
+
+
+class Status(NamedTuple):
+    """The fault record of a run (scalars), as `integrate_period` returns it."""
+
+    code: Array  # int: SUCCESSFUL, SEAL_RUB, NEWTON_FAILED or NONFINITE
+    step: Array  # int: index k of the failed step t_k -> t_{k+1}; -1: none / initial state
+    time: Array  # time of the fault (t_{k+1}), s
+    node: Array  # int: node of the rubbing seal, -1 otherwise
+    residual: Array  # Newton max|g| at the failed step, N
+    eccentricity: Array  # largest seal eccentricity ratio at the fault
+    iterations: Array  # int: Newton iterations summed over the good steps
+    max_iterations: Array  # int: most Newton iterations in one good step
+
+
+class TimeResponse(eqx.Module):
+    """A time response, saved every `save_every` steps (``n_saved = n_steps / save_every + 1``).
+
+    - `t`: (n_saved,) times, s.
+    - `q`, `qdot`: (n_saved, ndof) displacements (m, rad) and velocities.
+    - `speed`: spin, rad/s.
+    - `status`: int code, 0 (`SUCCESSFUL`), 1 (`SEAL_RUB`), 2 (`NEWTON_FAILED`),
+      3 (`NONFINITE`). After a fault the saved state stays at the last good step.
+    - `fault_step`: index ``k`` of the failed step ``t_k -> t_{k+1}`` (-1: none,
+      or the initial state).
+    - `fault_time`: ``t_{k+1}``, s. `fault_node`: node of the rubbing seal (-1 otherwise).
+    - `fault_residual`: Newton ``max|g|`` at the failed step, N.
+    - `fault_eccentricity`: largest seal eccentricity ratio at the fault.
+    - `newton_iterations`, `max_newton_iterations`: total and per-step maximum
+      over the good steps.
+    - `dt` (s), `newton_max_iter`: the run's settings, for the message.
+
+    Under `jax.vmap` every field gains the batch axes; `success` and
+    `message()` then work per element.
+    """
+
+    t: Array
+    q: Array
+    qdot: Array
+    speed: Array
+    status: Array
+    fault_step: Array
+    fault_time: Array
+    fault_node: Array
+    fault_residual: Array
+    fault_eccentricity: Array
+    newton_iterations: Array
+    max_newton_iterations: Array
+    dt: Array
+    newton_max_iter: int = eqx.field(static=True)
+
+    @property
+    def success(self):
+        """True where the run finished without a fault (bool array)."""
+        return self.status == SUCCESSFUL
+
+    def message(self):
+        """What failed, where and when (str); a list of str for a batched response."""
+        fields = ("status", "fault_step", "fault_time", "fault_node", "fault_residual",
+                  "fault_eccentricity", "max_newton_iterations", "dt")
+        values = {f: concrete(getattr(self, f)) for f in fields}
+        if any(v is None for v in values.values()):
+            raise ValueError("TimeResponse.message() needs concrete values: call it outside "
+                             "jit/vmap (use .status inside)")
+        shape = values["status"].shape
+        if not shape:
+            return _message(self.newton_max_iter, **{k: v.item() for k, v in values.items()})
+        bcast = {k: np.broadcast_to(v, shape + v.shape[len(shape):]) for k, v in values.items()}
+        return [_message(self.newton_max_iter, **{k: v[i].item() for k, v in bcast.items()})
+                for i in np.ndindex(shape)]
+
+
+def _message(newton_max_iter, status, fault_step, fault_time, fault_node, fault_residual,
+             fault_eccentricity, max_newton_iterations, dt):
+    when = ("at the initial state" if fault_step < 0
+            else f"at t = {fault_time:.6g} s (step {fault_step}, dt = {dt:.3g} s)")
+    frozen = " The state is frozen at the last good step from then on."
+    if status == SUCCESSFUL:
+        return f"successful (at most {max_newton_iterations} Newton iterations in a step)"
+    if status == SEAL_RUB:
+        return (f"seal rub: the seal at node {fault_node} reached eccentricity "
+                f"{fault_eccentricity:.4g} >= 1 {when}; the rotor touches the seal, where the "
+                "seal force law is singular. Reduce the unbalance or check the clearance." + frozen)
+    if status == NEWTON_FAILED:
+        return (f"Newton failure: the seal solve did not converge {when} within "
+                f"{newton_max_iter} iterations (residual max|g| = {fault_residual:.3g} N). "
+                "Reduce dt, raise newton_max_iter or loosen newton_rtol/newton_atol." + frozen)
+    return (f"non-finite state {when}. Reduce dt or check the model parameters "
+            "(e.g. seal coefficients)." + frozen)
+
+
+# Inside the scan the fault record is packed into one int and one float vector:
+# XLA:CPU runs every unfused scalar update as its own kernel, and eight
+# separate scalar fields cost more than the PDIM step itself.
+_CODE, _STEP, _SEAL, _ITERATIONS, _MAX_ITERATIONS = range(5)  # int vector
+_TIME, _RESIDUAL, _ECCENTRICITY = range(3)  # float vector
+
+
+def _initial_record(model, state, t0):
+    i2 = np.asarray(model.seal_dofs, dtype=int)
+    ecc = model.eccentricity(state.q[i2]) if len(i2) else jnp.zeros(1)
+    finite = jnp.all(jnp.isfinite(jnp.concatenate(state)))
+    code = jnp.where(jnp.max(ecc) >= 1, SEAL_RUB, jnp.where(finite, SUCCESSFUL, NONFINITE))
+    ints = jnp.stack([code, -1, jnp.argmax(ecc), 0, 0])
+    return ints, jnp.stack([jnp.asarray(t0, dtype=float), 0.0, jnp.max(ecc)])
+
+
+def _unpack(model, ints, floats) -> Status:
+    nodes = jnp.asarray([s.n for s in model.seals] or [-1])
+    code = ints[_CODE]
+    return Status(code=code, step=ints[_STEP], time=floats[_TIME],
+                  node=jnp.where(code == SEAL_RUB, nodes[ints[_SEAL]], -1),
+                  residual=floats[_RESIDUAL], eccentricity=floats[_ECCENTRICITY],
+                  iterations=ints[_ITERATIONS], max_iterations=ints[_MAX_ITERATIONS])
+
+
+def _classify(info, state):
+    # q'' and q' are affine in q and the old (finite) state, so q suffices.
+    finite = jnp.isfinite(jnp.sum(state.q))
+    return jnp.where(info.eccentricity >= 1, SEAL_RUB,
+                     jnp.where(~info.converged, NEWTON_FAILED,
+                               jnp.where(finite, SUCCESSFUL, NONFINITE)))
+
+
+def _advance(solver, system, t0, carry, k):
+    """One guarded step: take it, classify it, freeze the state after a fault."""
+    state, ints, floats = carry
+    t = t0 + k * system.coeffs.dt  # from the step index: no accumulated round-off
+    new, info = solver.step(system, state, t)
+    code = _classify(info, new)
+    running = ints[_CODE] == SUCCESSFUL
+    good, fresh = running & (code == SUCCESSFUL), running & (code != SUCCESSFUL)
+    state = jax.tree.map(lambda a, b: jnp.where(good, a, b), new, state)
+    it = jnp.where(good, info.iterations, 0)
+    mark = partial(jnp.where, fresh)
+    ints = jnp.stack([mark(code, ints[_CODE]), mark(k, ints[_STEP]), mark(info.seal, ints[_SEAL]),
+                      ints[_ITERATIONS] + it, jnp.maximum(ints[_MAX_ITERATIONS], it)])
+    floats = mark(jnp.stack([t + system.coeffs.dt, info.residual, info.eccentricity]), floats)
+    return state, ints, floats
+
+
+def integrate_saved(solver, system, state0, t0, n_blocks: int, block: int):
+    """Integrate ``n_blocks * block`` steps from `state0` at `t0` (s), saving after every block.
+
+    **Returns:** ``(final state, Status, (q, qdot))`` with ``q``, ``qdot`` of
+    shape (n_blocks, ndof), the states at ``t0 + (i + 1) block dt``.
+    """
+    ints, floats = _initial_record(system.model, state0, t0)  # a faulty start stays frozen
+
+    def inner(carry, k):
+        return _advance(solver, system, t0, carry, k), None
+
+    @jax.checkpoint  # reverse mode stores one state per block, not per step
+    def outer(carry, i):
+        carry, _ = jax.lax.scan(inner, carry, i * block + jnp.arange(block))
+        return carry, (carry[0].q, carry[0].qdot)
+
+    (state, ints, floats), saved = jax.lax.scan(outer, (state0, ints, floats), jnp.arange(n_blocks))
+    return state, _unpack(system.model, ints, floats), saved
+
+
+def integrate_period(system, state, t0, n_steps: int, solver=PDIM()):
+    """Integrate `n_steps` steps from `state` at `t0` (s); no saving.
+
+    The map ``state(t0) -> state(t0 + n_steps dt)`` for shooting: pure, and
+    `jax.jacfwd`-able through every step (the seal solves carry implicit
+    derivatives). **Returns:** ``(NewmarkState, Status)``.
+    """
+    state, status, _ = integrate_saved(solver, system, state, t0, 1, n_steps)
+    return state, status
+
+
+def integration_system(rotor, speed, dt, unbalance=(), *, newton_rtol, newton_atol,
+                       newton_max_iter, solver=PDIM()):
+    """Build `solver`'s system (e.g. `PDIMSystem`) for `rotor` at `speed` (rad/s), step `dt` (s).
+
+    The Newton tolerances are as in `time_response`; pass them explicitly
+    (they are unused, but still required, when the rotor has no seals).
+    """
+    model = linear_model(rotor, speed, unbalance)
+    newton = NewtonSettings(rtol=jnp.asarray(newton_rtol, dtype=float),
+                            atol=jnp.asarray(newton_atol, dtype=float),
+                            max_iter=int(newton_max_iter))
+    return solver.build(model, dt, newton)
+
+
+# Two jitted halves: the system build does not depend on the step count, so a
+# new t_end or save_every recompiles only the (cheaper) integration loop.
+@eqx.filter_jit
+def _build(solver, rotor, speed, dt, unbalance, q0, qdot0, t0, rtol, atol, max_iter):
+    system = integration_system(rotor, speed, dt, unbalance, newton_rtol=rtol, newton_atol=atol,
+                                newton_max_iter=max_iter, solver=solver)
+    return system, initial_state(system.model, q0, qdot0, t0)
+
+
+@eqx.filter_jit
+def _run(solver, system, state0, t0, n_blocks, block):
+    _, st, (q, qdot) = integrate_saved(solver, system, state0, t0, n_blocks, block)
+    dt = system.coeffs.dt
+    return TimeResponse(t=t0 + dt * block * jnp.arange(n_blocks + 1),
+                        q=jnp.concatenate([state0.q[None], q]),
+                        qdot=jnp.concatenate([state0.qdot[None], qdot]), speed=system.model.speed,
+                        status=st.code, fault_step=st.step, fault_time=st.time, fault_node=st.node,
+                        fault_residual=st.residual, fault_eccentricity=st.eccentricity,
+                        newton_iterations=st.iterations, max_newton_iterations=st.max_iterations,
+                        dt=dt, newton_max_iter=system.newton.max_iter)
+
+
+def _step_counts(t_end, dt, save_every):
+    """``(n_blocks, block)`` from concrete `t_end`, `dt` (s) and `save_every`."""
+    t_end_c, dt_c = concrete(t_end), concrete(dt)
+    if t_end_c is None or dt_c is None or np.ndim(t_end_c) or np.ndim(dt_c):
+        raise ValueError("time_response: t_end and dt must be concrete scalars (they fix the "
+                         "number of steps); vmap/jit over speeds or initial states instead")
+    if not dt_c > 0 or not t_end_c > 0:
+        raise ValueError(f"time_response: t_end={t_end_c} and dt={dt_c} are invalid: both must "
+                         "be > 0 (s)")
+    n_steps = int(round(float(t_end_c / dt_c)))
+    if abs(n_steps * dt_c - t_end_c) > STEP_COUNT_RTOL * t_end_c:
+        raise ValueError(f"time_response: t_end={t_end_c} s is not a whole number of steps "
+                         f"dt={dt_c} s; use t_end = n * dt")
+    if int(save_every) != save_every or save_every < 1 or n_steps % save_every:
+        raise ValueError(f"time_response: save_every={save_every} is invalid: it must be a "
+                         f"positive integer dividing the number of steps {n_steps}")
+    return n_steps // int(save_every), int(save_every)
+
+
+def _newton_arguments(rotor, rtol, atol, max_iter):
+    if not rotor.seal_elements:
+        return (0.0 if rtol is None else rtol, 0.0 if atol is None else atol,
+                1 if max_iter is None else max_iter)  # unused: the steps are linear
+    if rtol is None or atol is None or max_iter is None:
+        raise ValueError("time_response: the rotor has seals, so give newton_rtol, newton_atol "
+                         "(m) and newton_max_iter explicitly, e.g. 1e-10, 1e-15, 20")
+    if int(max_iter) != max_iter or max_iter < 1:
+        raise ValueError(f"time_response: newton_max_iter={max_iter!r} must be an integer >= 1")
+    return rtol, atol, int(max_iter)
+
+
+def _initial_conditions(rotor, x0):
+    n = rotor.ndof
+    if x0 is None:
+        return jnp.zeros(n), jnp.zeros(n)
+    q0, qdot0 = (jnp.asarray(v, dtype=float) for v in x0)
+    if q0.shape != (n,) or qdot0.shape != (n,):
+        raise ValueError(f"time_response: x0 must be (q0, qdot0), each of shape ({n},); got "
+                         f"{q0.shape} and {qdot0.shape}")
+    return q0, qdot0
+
+
+def _raise_if_failed(resp):
+    status = concrete(resp.status)
+    if status is None:  # under jit/vmap: a runtime error with a generic message
+        q = eqx.branched_error_if(resp.q, resp.status != SUCCESSFUL, resp.status, _TRACED_MESSAGES)
+        return eqx.tree_at(lambda r: r.q, resp, q)
+    if np.any(status != SUCCESSFUL):
+        msg = resp.message()
+        raise RuntimeError(msg if isinstance(msg, str) else "\n".join(
+            f"[{i}] {m}" for i, m in enumerate(msg) if not m.startswith("successful")))
+    return resp
+
+
+def time_response(rotor, speed, t_end, dt, unbalance=(), x0=None, *, save_every=1, t0=0.0,
+                  newton_rtol=None, newton_atol=None, newton_max_iter=None, solver=PDIM(),
+                  throw=True) -> TimeResponse:
+    """Nonlinear time response of `rotor` at constant `speed`, Newmark average acceleration.
+
+    Integrates ``M q'' + (C + speed G) q' + (K + speed K_v - K_h) q = f(t) + F_s``
+    (seals as nonlinear forces at their nodes, not in the linear matrices;
+    ``f`` the forward-rotating unbalance force) with fixed step `dt` by PDIM:
+    the linear DOFs are condensed exactly onto the seal nodes' (x, y) and only
+    those are solved by Newton. With no seal each step is a factorised linear
+    solve. The initial acceleration comes from the equation of motion.
+
+    **Arguments:**
+
+    - `rotor`: a `Rotor`; its `seal_elements` give the nonlinear forces.
+    - `speed`: spin, rad/s (may be traced, e.g. under `jax.vmap`).
+    - `t_end`: duration, s; `dt`: time step, s (concrete; ``t_end = n dt``).
+    - `unbalance`: sequence of `Unbalance`.
+    - `x0`: ``(q0, qdot0)``, each (ndof,), m and m/s (rad, rad/s); default rest.
+    - `save_every`: save every this many steps (must divide the step count).
+    - `t0`: initial time, s (sets the unbalance phase).
+    - `newton_rtol`, `newton_atol` (m), `newton_max_iter`: the seal Newton
+      stops when ``max|dq2| <= atol + rtol max|q2|``; required with seals.
+    - `solver`: `PDIM()` (default) or `MonolithicNewmark()` (Newton on all DOFs;
+      the reference).
+    - `throw`: raise when the run fails. Outside jit/vmap that is a
+      `RuntimeError` with `TimeResponse.message()`; under jit/vmap an
+      `eqx.error_if` runtime error with a generic message. Use ``throw=False``
+      under `jax.vmap` and read the per-element `status`.
+
+    **Returns:** a `TimeResponse`.
+
+    **Raises:** `ValueError` for bad arguments; `RuntimeError` (``throw=True``)
+    for a seal rub (eccentricity >= 1), a Newton failure or a non-finite state.
+    """
+    n_blocks, block = _step_counts(t_end, dt, save_every)
+    rtol, atol, max_iter = _newton_arguments(rotor, newton_rtol, newton_atol, newton_max_iter)
+    q0, qdot0 = _initial_conditions(rotor, x0)
+    f = partial(jnp.asarray, dtype=float)  # arrays, so new values do not recompile
+    system, state0 = _build(solver, rotor, f(speed), f(dt), tuple(unbalance), q0, qdot0, f(t0),
+                            f(rtol), f(atol), max_iter)
+    resp = _run(solver, system, state0, f(t0), n_blocks, block)
+    return _raise_if_failed(resp) if throw else resp
