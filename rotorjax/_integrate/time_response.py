@@ -193,7 +193,10 @@ def integrate_saved(solver, system, state0, t0, n_blocks: int, block: int):
 
     @jax.checkpoint  # reverse mode stores one state per block, not per step
     def outer(carry, i):
-        carry, _ = jax.lax.scan(inner, carry, i * block + jnp.arange(block))
+        if block == 1:  # saving every step: no inner loop
+            carry = _advance(solver, system, t0, carry, i)
+        else:
+            carry, _ = jax.lax.scan(inner, carry, i * block + jnp.arange(block))
         return carry, (carry[0].q, carry[0].qdot)
 
     (state, ints, floats), saved = jax.lax.scan(outer, (state0, ints, floats), jnp.arange(n_blocks))
