@@ -115,7 +115,7 @@ def _cubic(node):
 def _frequency_domain(rotor, speed, unbalance, t):
     """Steady state ``Re(Q e^{i w t})`` (len(t), ndof) of the linear rotor, seals linearised."""
     s = rj.assemble(rotor, speed, include_seals=True)
-    A = s.stiffness(-1.0) - speed**2 * s.M + 1j * speed * s.damping()
+    A = s.stiffness(0.0) - speed**2 * s.M + 1j * speed * s.damping()
     F = unbalance_amplitude(unbalance, rotor.ndof, speed)
     Q = np.linalg.solve(np.asarray(A), np.asarray(F))
     return np.real(Q[None, :] * np.exp(1j * speed * np.asarray(t))[:, None])
@@ -217,7 +217,7 @@ def test_energy_conserved_undamped_linear(speed):
     x0 = (1e-4 * rng.standard_normal(rotor.ndof), 1e-2 * rng.standard_normal(rotor.ndof))
     resp = time_response(rotor, speed, 1.0, 1e-4, (), x0, save_every=100)
     s = rj.assemble(rotor, speed, include_seals=False)
-    M, K = np.asarray(s.M), np.asarray(s.stiffness(-1.0))
+    M, K = np.asarray(s.M), np.asarray(s.stiffness(0.0))
     q, qd = np.asarray(resp.q), np.asarray(resp.qdot)
     energy = 0.5 * np.einsum("ti,ij,tj->t", qd, M, qd) + 0.5 * np.einsum("ti,ij,tj->t", q, K, q)
     assert np.max(np.abs(energy / energy[0] - 1)) <= ENERGY_RTOL

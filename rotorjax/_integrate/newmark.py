@@ -5,8 +5,8 @@ as nonlinear forces at their nodes (REFERENCE.md §5.1; the paper's eq. 14)::
 
     M q'' + C q' + K q = f(t) + E2 F_s(q2, q2', q2'')     q2 = E2^T q
 
-with ``C = C + speed G`` and ``K = K + speed K_v - K_h`` (the constant-coefficient
-hysteretic form ``s = -1`` of the paper's eq. 9), ``f(t) = Re(F e^{i speed t})``
+with ``C = C + speed G`` and ``K = K + speed K_v`` (the hysteretic circulatory
+term is dropped in the time domain, see `HYSTERETIC_SIGN`), ``f(t) = Re(F e^{i speed t})``
 the forward-rotating unbalance force and ``E2`` the selection of the seal
 nodes' (x, y) DOFs.
 
@@ -49,10 +49,17 @@ from .._elements.unbalance import unbalance_amplitude
 
 ALPHA = 0.25  # Newmark "beta": average acceleration
 DELTA = 0.5  # Newmark "gamma": no numerical damping
-# Hysteretic circulatory sign used by time integration: the paper's
-# constant-coefficient form (eq. 9); a time-domain model cannot follow the
-# rotating-frame whirl sign of each mode (see rotorjax.modal).
-HYSTERETIC_SIGN = -1.0
+# Hysteretic circulatory term in the time domain. A linear time-domain model
+# cannot follow the rotating-frame whirl sign of each mode (see rotorjax.modal),
+# and the paper's constant-coefficient form (eq. 9, sign -1) makes the
+# turbopump's high-order FE modes grow (Floquet |mu| = 1.0005 at 2000 rad/s,
+# a forward mode near 4.9e5 rad/s), which would put the onset speed at the
+# bottom of any range. So time integration keeps the loss factor's cos(g_h)
+# stiffness reduction and drops the circulatory sin(g_h) term (sign 0), like
+# `unbalance_response`; for the paper's eta_h = 1.5e-4 its effect on the onset
+# of the physical modes is below 0.1 % (compare `stability_threshold` with
+# hysteretic="rotating_frame" and "none").
+HYSTERETIC_SIGN = 0.0
 
 
 class NewmarkState(NamedTuple):
@@ -115,7 +122,8 @@ class LinearModel(eqx.Module):
     """The linear rotor at one speed plus its seals as nonlinear forces.
 
     - `M`, `C`, `K`: (ndof, ndof) mass, damping ``C + speed G`` and stiffness
-      ``K + speed K_v - K_h``; the seals are not in them.
+      ``K + speed K_v`` (no hysteretic circulatory term, see
+      `HYSTERETIC_SIGN`); the seals are not in them.
     - `force_re`, `force_im`: (ndof,) unbalance amplitude ``F``, N, so that
       ``f(t) = force_re cos(speed t) - force_im sin(speed t)``.
     - `speed`: spin, rad/s.

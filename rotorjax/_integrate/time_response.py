@@ -309,7 +309,7 @@ def time_response(rotor, speed, t_end, dt, unbalance=(), x0=None, *, save_every=
                   throw=True) -> TimeResponse:
     """Nonlinear time response of `rotor` at constant `speed`, Newmark average acceleration.
 
-    Integrates ``M q'' + (C + speed G) q' + (K + speed K_v - K_h) q = f(t) + F_s``
+    Integrates ``M q'' + (C + speed G) q' + (K + speed K_v) q = f(t) + F_s``
     (seals as nonlinear forces at their nodes, not in the linear matrices;
     ``f`` the forward-rotating unbalance force) with fixed step `dt` by PDIM:
     the linear DOFs are condensed exactly onto the seal nodes' (x, y) and only
