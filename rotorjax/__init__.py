@@ -34,7 +34,15 @@ from ._elements.seal import AbstractMuszynskaSeal as AbstractMuszynskaSeal  # no
 from ._elements.seal import BlackChildsSeal as BlackChildsSeal  # noqa: E402
 from ._elements.seal import MuszynskaSeal as MuszynskaSeal  # noqa: E402
 from ._elements.shaft import ShaftElement as ShaftElement  # noqa: E402
+from ._integrate.monolithic import MonolithicNewmark as MonolithicNewmark  # noqa: E402
+from ._integrate.pdim import PDIM as PDIM  # noqa: E402
+from ._integrate.time_response import TimeResponse as TimeResponse  # noqa: E402
+from ._integrate.time_response import time_response as time_response  # noqa: E402
 from ._material import Material as Material  # noqa: E402
+from ._post import amplitude_spectrum as amplitude_spectrum  # noqa: E402
+from ._post import orbit as orbit  # noqa: E402
+from ._post import peaks as peaks  # noqa: E402
+from ._post import poincare as poincare  # noqa: E402
 from ._periodic.floquet import FloquetResults as FloquetResults  # noqa: E402
 from ._periodic.floquet import floquet as floquet  # noqa: E402
 from ._periodic.onset import OnsetResults as OnsetResults  # noqa: E402

@@ -6,3 +6,7 @@ from ._linear import campbell_diagram as campbell_diagram
 from ._linear import critical_speed_map as critical_speed_map
 from ._linear import mode_shapes as mode_shapes
 from ._linear import unbalance_bode as unbalance_bode
+from ._nonlinear import floquet_multipliers as floquet_multipliers
+from ._nonlinear import orbits as orbits
+from ._nonlinear import poincare_maps as poincare_maps
+from ._nonlinear import spectra as spectra
