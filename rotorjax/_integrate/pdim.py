@@ -26,6 +26,7 @@ linear Newmark step.
 """
 
 import equinox as eqx
+import jax
 import jax.numpy as jnp
 import jax.scipy.linalg as jsl
 import numpy as np
@@ -57,6 +58,23 @@ class PDIMSystem(eqx.Module):
     coupling: Array
 
 
+# XLA:CPU hands a triangular solve with more than ~1000 matrix entries to its
+# thread pool; on a loaded 2-core machine each such call then costs ~12 ms instead
+# of ~10 us (measured with jax 0.8.3). The ~3 ndof load columns are therefore
+# condensed in chunks below that size, which keeps the build at ~1 ms.
+TRSM_CHUNK_ENTRIES = 512
+
+
+def _lu_solve_columns(lu, X):
+    """``Kbar11^-1 X`` for the (n1, m) `X`, in column chunks of at most TRSM_CHUNK_ENTRIES."""
+    n, m = X.shape
+    chunk = max(1, min(m, TRSM_CHUNK_ENTRIES // n))
+    n_chunks = -(-m // chunk)
+    blocks = jnp.pad(X, ((0, 0), (0, n_chunks * chunk - m))).reshape(n, n_chunks, chunk)
+    Y = jax.lax.map(lambda b: jsl.lu_solve(lu, b), blocks.transpose(1, 0, 2))
+    return Y.transpose(1, 0, 2).reshape(n, n_chunks * chunk)[:, :m]
+
+
 def _partition(model):
     i2 = np.asarray(model.seal_dofs, dtype=int)
     i1 = np.setdiff1d(np.arange(model.ndof), i2)
@@ -74,11 +92,11 @@ def pdim_system(model, dt, newton) -> PDIMSystem:
     i1, i2 = _partition(model)
     n, n2 = model.ndof, len(i2)
     lu = jsl.lu_factor(Kb[np.ix_(i1, i1)])
-    P = jsl.lu_solve(lu, Kb[np.ix_(i1, i2)]) if n2 else jnp.zeros((len(i1), 0))
+    P = _lu_solve_columns(lu, Kb[np.ix_(i1, i2)]) if n2 else jnp.zeros((len(i1), 0))
     K21 = Kb[np.ix_(i2, i1)]
 
     def condense(X):  # loads (ndof, m) -> (E1 y, r) stacked (ndof + n2, m)
-        y = jsl.lu_solve(lu, X[i1])
+        y = _lu_solve_columns(lu, X[i1])
         r = X[i2] - K21 @ y
         return jnp.concatenate([jnp.zeros((n, X.shape[1])).at[i1].set(y), r])
 
