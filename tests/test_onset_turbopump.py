@@ -1,0 +1,47 @@
+"""Exact gradients of the onset speed w_s on the turbopump with the nonlinear seal.
+
+dw_s/dL, dw_s/dR (seal length and radius, Black–Childs coefficients through
+`examples.turbopump(..., seal_length, seal_radius)`) and dw_s/dk (turbine-end
+support stiffness) from `jax.jacfwd` of `onset_speed` (implicit function
+theorem on the shooting fixed point and on max|mu| = 1) against central finite
+differences of w_s, each w_s solved to a relative tolerance of 1e-12, at the
+paper's two designs k = 1.5e7 and 6.5e7 N/m.
+"""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+import rotorjax as rj
+
+# Central differences with relative step 1e-4: truncation ~ (1e-4)^2 times the
+# curvature scale, plus root noise 1e-12 w_s / (1e-4 p): well below 1e-4.
+GRADIENT_RTOL = 1e-4
+FD_STEP = 1e-4
+# Few steps per period keep the test fast; the gradient check is of the same
+# discrete model either way.
+SETTINGS = rj.ShootingSettings(steps_per_period=16)
+UNBALANCE = tuple(rj.examples.turbopump_unbalance())
+
+
+def onset(p):
+    L, R, k = p
+    rotor = rj.examples.turbopump(k, seal=True, seal_length=L, seal_radius=R)
+    return rj.onset_speed(rotor, UNBALANCE, (2500.0, 12000.0), n_bracket=5, settings=SETTINGS,
+                          tol=1e-12, throw=False).speed
+
+
+def test_onset_gradients_match_finite_differences():
+    base = np.array([[0.021, 0.0453, 1.5e7], [0.021, 0.0453, 6.5e7]])
+    grads = np.asarray(jax.jit(jax.vmap(jax.jacfwd(onset)))(jnp.asarray(base)))
+    points = []
+    for p in base:
+        for i in range(3):
+            for sign in (1, -1):
+                q = p.copy()
+                q[i] += sign * FD_STEP * p[i]
+                points.append(q)
+    values = np.asarray(jax.jit(jax.vmap(onset))(jnp.asarray(np.array(points)))).reshape(2, 3, 2)
+    fd = (values[..., 0] - values[..., 1]) / (2 * FD_STEP * base)
+    assert np.all(np.isfinite(values))
+    np.testing.assert_allclose(grads, fd, rtol=GRADIENT_RTOL)
