@@ -69,10 +69,18 @@ INTERNAL_DAMPING_FACTOR = (_GEOMETRY.get("internal_damping_factor_design2", 0.26
 
 
 def _design_factor(k, values):
-    """Linear interpolation between the two published designs, held outside them."""
+    """Damping factor at stiffness `k`: linear in k through the two published
+    designs (k = 1.5e7 and 6.5e7 N/m), continued linearly beyond them so that
+    it is differentiable at the designs themselves, and floored at
+    `DAMPING_FACTOR_FLOOR` (reached only far outside the paper's 0.5-7.5e7 range:
+    the external factor at ~9.7e7 N/m, the internal one below 1e6 N/m)."""
     import jax.numpy as jnp
 
-    return jnp.interp(k, jnp.asarray(DESIGN_K), jnp.asarray(values))
+    (k1, k2), (f1, f2) = DESIGN_K, values
+    return jnp.maximum(f1 + (f2 - f1) * (k - k1) / (k2 - k1), DAMPING_FACTOR_FLOOR)
+
+
+DAMPING_FACTOR_FLOOR = 0.05
 
 
 # Seal (paper Table 1) and the fluid, which the paper leaves unspecified: nu =
