@@ -71,6 +71,7 @@ def main():
     ks = jnp.linspace(1.5e7, 7.5e7, args.sweep)
     sweep = jax.jit(jax.vmap(ws))
     c5, w5 = timed(sweep, ks, repeat=1)
+    jax.block_until_ready(ws_j(ks[0]))  # an array argument is a new signature: compile it first
     w6 = min(timeit.repeat(lambda: [jax.block_until_ready(ws_j(k)) for k in ks], number=1, repeat=1))
     rows.append((f"{args.sweep}-point k-sweep: vmap vs loop", w5, w6, c5))
 
