@@ -128,10 +128,6 @@ def test_hysteretic_unstable_above_first_critical_modal(modal_fn, critical_speed
     assert np.sum(re > 0) == 1
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "BUG rotorjax/_analysis/stability.py _threshold_jit: the implicit-function Newton correction "
-    "`w_star - val / slope` is applied at a discontinuous crossing (the rotating-frame hysteretic sign "
-    "switches at the critical speed, Re lambda jumps), giving speed ~ -3e9 rad/s with status 0"))
 def test_hysteretic_onset_is_the_first_forward_critical(critical_speeds_fn):
     rotor = hysteretic_example(0.0)
     w_c = float(critical_speeds_fn(rotor, num_modes=3).speed[0])
@@ -150,10 +146,6 @@ def test_hysteretic_with_enough_external_damping_never_unstable():
     assert np.isinf(float(res.speed))
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "BUG rotorjax/_analysis/stability.py _threshold_jit (discontinuous crossing, see above) and "
-    "rotorjax/_analysis/modal.py rotating_frame shift on the degenerate forward/backward pair of an "
-    "isotropic rotor (arbitrary eigenvector mix, forward_fraction ~0.5)"))
 def test_hysteretic_with_too_little_external_damping_unstable_from_the_critical():
     """c_e = 0.5 x critical: the instability starts at the critical speed itself."""
     rotor = jeffcott(eta_h=0.01, c_e=0.5 * _critical_damping(0.01))
@@ -187,11 +179,6 @@ def test_rotating_frame_damps_fast_forward_modes(modal_fn):
                                rtol=FIRST_ORDER_RTOL)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "BUG rotorjax/_analysis/modal.py modal(hysteretic='rotating_frame'): the first-order shift "
-    "s_k d_k uses eigenvectors of the unperturbed problem, which for an isotropic rotor at rest are "
-    "arbitrary mixes of each degenerate forward/backward pair (forward_fraction 0.5 -> s = 0), so "
-    "the loss factor does not damp the non-rotating shaft at all"))
 def test_non_rotating_isotropic_shaft_is_damped_by_hysteresis(modal_fn, steel):
     shaft = [rj.ShaftElement(0.25, 0.0, 0.05, steel, eta_h=ETA_H) for _ in range(6)]
     disks = [rj.DiskElement.from_geometry(n, steel, 0.07, 0.05, 0.28) for n in (2, 4)]

@@ -110,14 +110,29 @@ def _candidates(sm, hysteretic_sign):
     return lam, V, W, shapes, frac, whirl
 
 
-def rotating_frame_sign(wd, frac, speed):
-    """Sign of the rotating-frame whirl frequency, weighted by the whirl mix.
+def forward_projector(n_nodes):
+    """(ndof, ndof) projector onto the forward-whirling part of a complex shape.
 
-    A forward orbit at ``wd`` is seen at ``wd - speed`` in the rotating frame, a
-    backward one at ``-wd - speed`` (always negative):
-    ``s = frac sign(wd - speed) - (1 - frac)``.
+    Per node, ``0.5 [[1, i], [-i, 1]]`` on (x, y) and on (alpha, beta): it keeps
+    ``(1, -i)`` (forward circular, ``x + i y`` rotating with ``e^{i w t}``) and
+    removes ``(1, i)`` (backward); the slopes ``(beta, -alpha)`` follow (x, y).
     """
-    return frac * jnp.sign(wd - speed) - (1 - frac)
+    block = 0.5 * jnp.array([[1, 1j], [-1j, 1]])
+    node = jnp.zeros((4, 4), complex).at[:2, :2].set(block).at[2:, 2:].set(block)
+    return jnp.kron(jnp.eye(n_nodes), node)
+
+
+def _fast_forward_shift(sm, lam, V, W):
+    """First-order eigenvalue shift turning the constant-form hysteretic term
+    (``s = -1``, solved exactly) into ``s = +1`` for the forward-whirling part of
+    modes with ``wd > speed``: ``d lambda = 2 w^H [0; M^-1 K_h P_f] v`` there,
+    zero elsewhere (error O(eta_h^2))."""
+    n = sm.M.shape[0]
+    P_f = forward_projector(n // 4)
+    B = jnp.linalg.solve(sm.M, sm.K_h).astype(V.dtype) @ P_f
+    d = jnp.einsum("ki,ij,jk->k", W[:, n:], B, V[:n])
+    fast = jax.lax.stop_gradient(lam.imag) > jax.lax.stop_gradient(sm.speed)
+    return jnp.where(fast, 2 * d, 0.0)
 
 
 def modal(rotor, speed=0.0, num_modes=12, hysteretic="rotating_frame") -> ModalResults:
@@ -130,16 +145,17 @@ def modal(rotor, speed=0.0, num_modes=12, hysteretic="rotating_frame") -> ModalR
 
     Hysteretic damping (``eta_h``) acts in the rotating frame, so the sign of
     its circulatory term is the sign ``s`` of the whirl frequency seen there
-    (`rotating_frame_sign`): ``sign(wd - speed)`` for forward whirl, ``-1``
+    : ``sign(wd - speed)`` for forward whirl, ``-1``
     for backward whirl. Policies:
 
     - ``"rotating_frame"`` (default): each mode gets its own ``s``. The
-      eigenproblem is solved without the term, and each eigenvalue is shifted by
-      ``s_k d_k``, ``d_k`` its exact first-order sensitivity to the hysteretic
-      matrix (error O(eta_h^2), ~1e-8 relative for the paper's eta_h = 1.5e-4).
-      Forward modes whirling faster than the spin are damped by ``eta_h``, as
-      they are physically; the constant form below would make high-order FE
-      modes look unstable.
+      constant form (``s = -1``) is solved exactly (its circulatory term also
+      splits degenerate isotropic pairs into circular forward/backward modes);
+      then the forward-whirling part of each mode with ``wd > speed`` is given
+      ``s = +1`` by an exact first-order eigenvalue shift (error O(eta_h^2),
+      ~1e-8 relative for the paper's eta_h = 1.5e-4). Forward modes whirling
+      faster than the spin are damped by ``eta_h``, as they are physically; the
+      constant form below would make high-order FE modes look unstable.
     - ``"constant"``: the paper's constant-coefficient form (eq. 9), ``s = -1``
       for every mode, solved exactly (what a time integration sees).
     - ``"none"``: drop the circulatory hysteretic term.
@@ -156,14 +172,11 @@ def modal(rotor, speed=0.0, num_modes=12, hysteretic="rotating_frame") -> ModalR
     if hysteretic not in HYSTERETIC:
         raise ValueError(f"modal(hysteretic={hysteretic!r}) is invalid: use one of {HYSTERETIC}")
     sm = assemble(rotor, speed)
-    sign = -1.0 if hysteretic == "constant" else 0.0
+    rotating = hysteretic == "rotating_frame" and rotor.has_hysteretic_damping
+    sign = 0.0 if hysteretic == "none" or not rotor.has_hysteretic_damping else -1.0
     lam, V, W, shapes, frac, whirl = _candidates(sm, sign)
-    if hysteretic == "rotating_frame" and rotor.has_hysteretic_damping:
-        n = sm.M.shape[0]
-        dA_ds = jnp.zeros((2 * n, 2 * n)).at[n:, :n].set(jnp.linalg.solve(sm.M, sm.K_h))
-        d = jnp.einsum("ki,ij,jk->k", W, dA_ds.astype(V.dtype), V)
-        s = rotating_frame_sign(jax.lax.stop_gradient(lam.imag), frac, jax.lax.stop_gradient(sm.speed))
-        lam = lam + s * d
+    if rotating:
+        lam = lam + _fast_forward_shift(sm, lam, V, W)
     return _select(lam, shapes, frac, whirl, jnp.ones(lam.shape, bool), sm.speed, num_modes)
 
 

@@ -7,6 +7,9 @@ from jax import Array
 
 from .modal import modal
 
+# A Newton correction larger than this (relative) after bisection to round-off
+# means the growth rate jumps through zero instead of crossing it smoothly.
+SMOOTH_CROSSING_RTOL = 1e-6
 # Status codes of `StabilityThresholdResults.status`.
 STABLE_IN_RANGE, UNSTABLE_AT_START = 1, 2
 MESSAGES = {
@@ -63,7 +66,7 @@ def _threshold(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections):
 
     a, b = jax.lax.fori_loop(0, bisections, bisect, (grid[i], grid[i + 1]))
     status = jnp.where(g[0] >= 0, UNSTABLE_AT_START, jnp.where(jnp.any(up), 0, STABLE_IN_RANGE))
-    return 0.5 * (a + b), status
+    return a, b, status
 
 
 def stability_threshold(rotor, speed_range, n_grid=64, num_modes=None, hysteretic="rotating_frame",
@@ -107,17 +110,25 @@ def stability_threshold(rotor, speed_range, n_grid=64, num_modes=None, hystereti
 @eqx.filter_jit
 def _threshold_jit(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections):
     stopped = jax.lax.stop_gradient(rotor)
-    w_star, status = _threshold(stopped, jax.lax.stop_gradient(lo), jax.lax.stop_gradient(hi),
-                                n_grid, num_modes, hysteretic, bisections)
-    w_star = jax.lax.stop_gradient(w_star)
-    _, res, j = growth_rate(stopped, w_star, num_modes, hysteretic)
+    a, b, status = _threshold(stopped, jax.lax.stop_gradient(lo), jax.lax.stop_gradient(hi),
+                              n_grid, num_modes, hysteretic, bisections)
+    w_star = jax.lax.stop_gradient(0.5 * (a + b))
+    # The critical mode is read at the unstable end of the final bracket: where
+    # the growth rate jumps (not a smooth crossing) the midpoint may be stable.
+    _, res, j = growth_rate(stopped, jax.lax.stop_gradient(b), num_modes, hysteretic)
 
     def re_j(r, w):
         return modal(r, w, num_modes, hysteretic).evalues.real[j]
 
-    # Implicit function theorem: one Newton correction with a stopped slope.
+    # Implicit function theorem: one Newton correction with a stopped slope. It
+    # is applied only at a smooth crossing (the correction is round-off small);
+    # where the growth rate jumps through zero (e.g. the hysteretic term
+    # changing sign at a critical speed) the onset is the jump itself and the
+    # bisection value is returned, without a gradient.
     val, slope = jax.jvp(lambda w: re_j(rotor, w), (w_star,), (1.0,))
-    speed = w_star - val / jax.lax.stop_gradient(slope)
+    delta = val / jax.lax.stop_gradient(slope)
+    smooth = jnp.abs(jax.lax.stop_gradient(delta)) <= SMOOTH_CROSSING_RTOL * w_star
+    speed = w_star - jnp.where(smooth, delta, 0.0)
     ok = status == 0
     speed = jnp.where(ok, speed, jnp.where(status == UNSTABLE_AT_START, lo, jnp.inf))
     return StabilityThresholdResults(speed=speed, whirl_frequency=res.wd[j], whirl=res.whirl[j],
