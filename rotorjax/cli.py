@@ -84,7 +84,16 @@ def main(argv=None):
     for p in (parser, a):
         p.add_argument("--k", type=float, default=6.5e7, help="turbine-end support stiffness, N/m")
         p.add_argument("--out", type=Path, default=Path("rotorjax_out"), help="folder for the figures")
+    pp = sub.add_parser("paper", help="the paper's Tables 2-3 and Figs. 8-11 (reduced with --quick)")
+    pp.add_argument("--out", type=Path, default=Path("paper_out"), help="folder for the figures")
+    pp.add_argument("--quick", action="store_true", help="reduced sizes (CI)")
+    pp.add_argument("--json", type=Path, default=None, help="write every printed number here")
     args = parser.parse_args(argv)
+    if args.command == "paper":
+        from ._paper import paper
+
+        paper(args.out, quick=args.quick, json_path=args.json)
+        return 0
     if args.k <= 0:
         parser.error(f"--k={args.k} is invalid: the support stiffness must be positive (N/m)")
     analyse(args.k, args.out)
