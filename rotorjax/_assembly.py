@@ -5,7 +5,7 @@ import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
-from ._dofs import DOF_PER_NODE, node_dofs, translation_dofs
+from ._dofs import node_dofs, translation_dofs
 from ._elements.shaft import shaft_matrices, stack_shafts
 
 

@@ -84,10 +84,13 @@ def figures(rj, jax, out, ks, w3, tables, quick):
     for j in range(3):
         ax.plot(ks, 100 * rel[:, j], "-", label=f"w_c{j + 1} rotorjax")
         ax.plot(ks, 100 * (ref[:, j] / ref[0, j] - 1), "x", color=f"C{j}", label=f"w_c{j + 1} paper")
-    ax.set_xlabel("k (N/m)"); ax.set_ylabel("relative change from k = 5e6 (%)")
-    ax.set_title("Fig. 8: critical-speed variation with support stiffness"); ax.grid(alpha=0.3)
+    ax.set_xlabel("k (N/m)")
+    ax.set_ylabel("relative change from k = 5e6 (%)")
+    ax.set_title("Fig. 8: critical-speed variation with support stiffness")
+    ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
-    fig.tight_layout(); fig.savefig(out / "fig08_critical_speed_variation.png", dpi=120)
+    fig.tight_layout()
+    fig.savefig(out / "fig08_critical_speed_variation.png", dpi=120)
     for k, name in ((6.5e7, "fig09"), (1.5e7, "fig10")):
         r = rj.examples.turbopump(k, seal=True)
         m = rj.modal(r, float(rj.critical_speeds(r, 1).speed[0]), num_modes=8)
@@ -133,9 +136,13 @@ def paper(out, quick=True, json_path=None):
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot(kk, lin, "o-", label="internal damping (eigenvalues)")
     ax.plot(kk, seal, "s-", label="seal + internal damping (Floquet)")
-    ax.set_xlabel("k (N/m)"); ax.set_ylabel("onset speed w_s (rad/s)"); ax.grid(alpha=0.3)
-    ax.set_title("Fig. 11: onset speed vs turbine-end support stiffness"); ax.legend(fontsize=8)
-    fig.tight_layout(); fig.savefig(out / "fig11_onset_vs_k.png", dpi=120)
+    ax.set_xlabel("k (N/m)")
+    ax.set_ylabel("onset speed w_s (rad/s)")
+    ax.grid(alpha=0.3)
+    ax.set_title("Fig. 11: onset speed vs turbine-end support stiffness")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "fig11_onset_vs_k.png", dpi=120)
     result = dict(table2=t2, table3=t3_rows,
                   fig11=dict(k=kk.tolist(), ws_internal=lin.tolist(), ws_seal=seal.tolist()))
     if json_path is not None:

@@ -4,7 +4,6 @@ import dataclasses
 
 import equinox as eqx
 import jax.numpy as jnp
-import numpy as np
 
 from ._checks import concrete
 from ._dofs import DOF_PER_NODE

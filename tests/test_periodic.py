@@ -91,7 +91,6 @@ def test_multipliers_equal_discrete_newmark_map(linear_orbit):
     reduced = big[: 2 * n] @ lift
     mu_ref = np.linalg.eigvals(reduced)
     mu = np.asarray(orbit.multipliers)
-    key = lambda z: np.lexsort((np.round(z.imag, 6), np.round(np.abs(z), 8)))
     np.testing.assert_allclose(np.sort_complex(mu), np.sort_complex(mu_ref), atol=DISCRETE_MAP_ATOL)
     assert orbit.converged
 

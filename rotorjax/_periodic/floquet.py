@@ -1,7 +1,6 @@
 """Floquet stability of a periodic response: critical multiplier and its meaning."""
 
 import equinox as eqx
-import jax
 import jax.numpy as jnp
 from jax import Array
 
