@@ -1,0 +1,72 @@
+"""The shipped turbopump model against the target paper's tables.
+
+Source: C. Bai, Q. Xu, J. Wang, "Effects of flexible support stiffness on the
+nonlinear dynamic characteristics and stability of a turbopump rotor system"
+(``../shared/paper/turbopump-flexible-support.txt``):
+
+- Table 3, "First three critical speeds versus flexible support stiffness":
+  w_c1, w_c2, w_c3 at k = 0.5, 1.0, ..., 7.5e7 N/m (turbine-end support),
+  45 numbers. They were computed with the seal in place (they equal Table 2's
+  "seal and internal damping" rows at k = 1.5e7 and 6.5e7), so the model is
+  built with ``seal=True``.
+- Table 2, "internal damping" row at k = 6.5e7 N/m: linear onset speed of
+  instability w_s = 3666.1 rad/s (no seal).
+
+The paper values are read from ``rotorjax/data/paper_tables.json`` (a copy of
+``../shared/paper/tables.json``). The model is ``rotorjax/data/turbopump.json``
+as written by ``benchmarks/calibrate_turbopump.py``, which fits the geometry to
+Table 3 and the internal-damping level to w_s; these tests pin that the shipped
+file reproduces them.
+"""
+
+import json
+from importlib import resources
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+import rotorjax as rj
+from rotorjax import examples as ex
+
+# ---- tolerances (each named once) ------------------------------------------
+# Calibration acceptance: every Table 3 critical speed within 0.1 %.
+TABLE3_RTOL = 1e-3
+# w_s is fitted to round-off; 1 % is the acceptance band of the brief, wide
+# enough for platform-dependent LAPACK round-off in the eigen-solves.
+ONSET_RTOL = 1e-2
+# Speed range bracketing w_s at k = 6.5e7 (rad/s).
+ONSET_RANGE = (1000.0, 20000.0)
+
+
+def _paper():
+    with resources.files("rotorjax").joinpath("data/paper_tables.json").open() as f:
+        return json.load(f)
+
+
+@jax.jit
+def _table3_speeds(ks):
+    # hysteretic="none": at a synchronous critical speed the whirl seen in the
+    # rotating frame is zero, so the rotating-frame sign of the hysteretic term
+    # flips exactly at the root and Newton cannot converge below that jump
+    # (~1e-6 relative with the seal); dropping the term takes the midpoint.
+    def one(k):
+        res = rj.critical_speeds(ex.turbopump(k, seal=True), num_modes=3, hysteretic="none")
+        return res.speed, res.converged
+
+    return jax.vmap(one)(ks)
+
+
+def test_table3_critical_speeds_with_seal():
+    rows = _paper()["table3"]
+    ks = jnp.asarray([r["k"] for r in rows])
+    expected = np.array([[r["wc1"], r["wc2"], r["wc3"]] for r in rows])
+    speed, converged = _table3_speeds(ks)
+    assert np.all(np.asarray(converged)), np.argwhere(~np.asarray(converged))
+    np.testing.assert_allclose(np.asarray(speed), expected, rtol=TABLE3_RTOL)
+
+
+def test_onset_speed_internal_damping():
+    row = next(r for r in _paper()["table2"] if r["k"] == 6.5e7 and r["case"] == "internal damping")
+    res = rj.stability_threshold(ex.turbopump(6.5e7), ONSET_RANGE)
+    np.testing.assert_allclose(float(res.speed), row["ws"], rtol=ONSET_RTOL)
