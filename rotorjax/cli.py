@@ -7,10 +7,8 @@ stiffness, compared with the paper's Table 3.
 """
 
 import argparse
-import json
 import sys
 import time
-from importlib import resources
 from pathlib import Path
 
 
@@ -20,8 +18,9 @@ def _progress(msg):
 
 def paper_tables():
     """The paper's transcribed tables (shipped with the package)."""
-    with resources.files("rotorjax").joinpath("data/paper_tables.json").open() as f:
-        return json.load(f)
+    from .examples import paper_tables as tables
+
+    return tables()
 
 
 def analyse(k, out, num_modes=8):

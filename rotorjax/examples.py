@@ -39,6 +39,17 @@ def rotor_example() -> Rotor:
 # pressure drop and fluid. The values below are a documented first guess
 # (total length 0.3 m, light short pump end), to be calibrated against the
 # paper's Table 3.
+def paper_tables():
+    """The target paper's data, transcribed: Tables 1-3 of Bai, Xu & Wang
+    (a copy of the project's ``shared/paper/tables.json``, shipped with the
+    package as ``rotorjax/data/paper_tables.json``), as a dict."""
+    import json
+    from importlib import resources
+
+    with resources.files("rotorjax").joinpath("data/paper_tables.json").open() as f:
+        return json.load(f)
+
+
 def _turbopump_geometry():
     """The turbopump geometry: the calibrated set shipped in
     ``rotorjax/data/turbopump.json`` (see its ``"source"`` entry)."""

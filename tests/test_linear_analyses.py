@@ -95,6 +95,21 @@ def test_internal_viscous_damping_threshold(c_e):
     assert int(res.whirl) == 1
 
 
+def test_internal_viscous_damping_threshold_gradient():
+    """d omega_s / d c_e = omega_n / c_i and d omega_s / d eta_v = -omega_n c_e / (c_i eta_v)
+    from the same closed form; reverse mode through the implicit-function-theorem
+    correction (a jvp inside the differentiated function). The closed form's own
+    error is the JEFFCOTT_RTOL level; its derivative is as accurate up to the
+    conditioning of the crossing, so 1e-4."""
+    c_e = 40.0
+    c_i = 17 / 35 * J_ETA_V * J_L
+    ws = lambda c, eta: rj.stability_threshold(jeffcott(eta_v=eta, c_e=c), (0.5 * J_WN, 4 * J_WN),
+                                               n_grid=32).speed
+    d_ce, d_eta = jax.grad(ws, argnums=(0, 1))(c_e, J_ETA_V)
+    np.testing.assert_allclose(float(d_ce), J_WN / c_i, rtol=1e-4)
+    np.testing.assert_allclose(float(d_eta), -J_WN * c_e / (c_i * J_ETA_V), rtol=1e-4)
+
+
 # ---- hysteretic internal damping (REFERENCE §2.1) --------------------------
 
 ETA_H = 1e-3
