@@ -1,4 +1,4 @@
-"""`rotorjax paper`: the paper's Tables 2-3 and its linear/stability figures.
+"""`rotorjax paper`: the paper's Tables 2-3 and Figures 2-12.
 
 Everything is computed by the public functions a user calls. Reduced with
 ``quick`` (fewer stiffness points and steps per period) so that CI can run it.
@@ -117,6 +117,7 @@ def paper(out, quick=True, json_path=None):
     import jax
 
     import rotorjax as rj
+    from ._paper_figures import response_figures, seal_geometry_figure
     from .cli import paper_tables
 
     t0 = time.perf_counter()
@@ -128,6 +129,11 @@ def paper(out, quick=True, json_path=None):
     _progress("Table 2 (eigenvalue and Floquet onset speeds)")
     t2 = table2(rj, jax, settings, quick)
     print_tables(t2, t3_rows, tables)
+    _progress("figure 12: onset speed vs seal length and radius (Floquet, both designs)")
+    fig12 = seal_geometry_figure(rj, out, quick, _progress, settings)
+    ws = {r["k"]: r["ws"] for r in t2 if r["case"] == "seal and internal damping"}
+    _progress("figures 2-7: orbits, spectra and Poincare maps below / above w_s (PDIM)")
+    responses = response_figures(rj, out, quick, _progress, ws)
     _progress("figures 8-10")
     figures(rj, jax, out, ks, w3, tables, quick)
     _progress("figure 11: onset speed vs k with and without the seal")
@@ -143,7 +149,7 @@ def paper(out, quick=True, json_path=None):
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(out / "fig11_onset_vs_k.png", dpi=120)
-    result = dict(table2=t2, table3=t3_rows,
+    result = dict(table2=t2, table3=t3_rows, figs2_7=responses, fig12=fig12,
                   fig11=dict(k=kk.tolist(), ws_internal=lin.tolist(), ws_seal=seal.tolist()))
     if json_path is not None:
         json_path.write_text(json.dumps(result, indent=1))
