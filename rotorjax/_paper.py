@@ -103,7 +103,8 @@ def figures(rj, jax, out, ks, w3, tables, quick):
 def onset_sweep(rj, jax, settings, quick):
     import jax.numpy as jnp
 
-    ks = jnp.linspace(1.5e7, 6.5e7, 3 if quick else 11)
+    # the paper's range of k; quick: the two designs, both ends and the middle
+    ks = jnp.asarray([0.5e7, 1.5e7, 4e7, 6.5e7, 7.5e7]) if quick else jnp.linspace(0.5e7, 7.5e7, 15)
     unb = tuple(rj.examples.turbopump_unbalance())
     lin = jax.jit(jax.vmap(lambda k: rj.stability_threshold(rj.examples.turbopump(k), (500.0, 20000.0),
                                                             throw=False).speed))(ks)

@@ -80,18 +80,27 @@ INTERNAL_DAMPING_FACTOR = (_GEOMETRY.get("internal_damping_factor_design2", 0.26
 
 
 def _design_factor(k, values):
-    """Damping factor at stiffness `k`: linear in k through the two published
-    designs (k = 1.5e7 and 6.5e7 N/m), continued linearly beyond them so that
-    it is differentiable at the designs themselves, and floored at
-    `DAMPING_FACTOR_FLOOR` (reached only far outside the paper's 0.5-7.5e7 range:
-    the external factor at ~9.7e7 N/m, the internal one below 1e6 N/m)."""
+    """Damping factor at stiffness `k`: the paper measured the damping only at
+    its two designs (k = 1.5e7 and 6.5e7 N/m), so it is linear in k between
+    them and held beyond them (the paper's reading: damping "determined
+    according to the test data"), with a quadratic knee of width
+    `DAMPING_KNEE` (in units of the design interval) just outside each design
+    so that the factor, and every derivative with respect to k, is continuous:
+    exact and linear on [1.5e7, 6.5e7], constant beyond the knees, where it is
+    off the design value by half the knee (2.5 % of the span between the two
+    designs' factors)."""
     import jax.numpy as jnp
 
     (k1, k2), (f1, f2) = DESIGN_K, values
-    return jnp.maximum(f1 + (f2 - f1) * (k - k1) / (k2 - k1), DAMPING_FACTOR_FLOOR)
+    t = (k - k1) / (k2 - k1)
+    d = DAMPING_KNEE
+    lo = jnp.where(t < -d, -d / 2, t + t**2 / (2 * d))
+    hi = jnp.where(t > 1 + d, 1 + d / 2, t - (t - 1) ** 2 / (2 * d))
+    s = jnp.where(t < 0, lo, jnp.where(t > 1, hi, t))
+    return f1 + (f2 - f1) * s
 
 
-DAMPING_FACTOR_FLOOR = 0.05
+DAMPING_KNEE = 0.1
 
 
 # Seal (paper Table 1) and the fluid, which the paper leaves unspecified: nu =
@@ -133,7 +142,8 @@ def turbopump(k=6.5e7, seal=False, seal_length=SEAL_LENGTH, seal_radius=SEAL_RAD
     44 DOF (11 nodes); disks at nodes 3 (impeller) and 9 (turbine); bearings at
     node 4 (6.5e7 N/m) and node 7 (`k`); external dampers at nodes 3, 5, 7, 8
     and internal damping scaled between the paper's two designs (k = 6.5e7 and
-    1.5e7) by linear interpolation in `k`. With ``seal=True`` the impeller seal
+    1.5e7): linear in `k` between them, held beyond them (`_design_factor`).
+    With ``seal=True`` the impeller seal
     (`turbopump_seal`) acts at node 3. `k`, `seal_length`, `seal_radius` and
     `dP` may be traced (jit, grad, vmap).
     """

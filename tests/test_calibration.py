@@ -70,3 +70,38 @@ def test_onset_speed_internal_damping():
     row = next(r for r in _paper()["table2"] if r["k"] == 6.5e7 and r["case"] == "internal damping")
     res = rj.stability_threshold(ex.turbopump(6.5e7), ONSET_RANGE)
     np.testing.assert_allclose(float(res.speed), row["ws"], rtol=ONSET_RTOL)
+
+
+def test_paper_conclusions_onset_vs_support_stiffness():
+    """Bai, Xu & Wang, Fig. 11 and section 4: w_s first rises then falls with k
+    (internal damping only), and the seal lowers w_s at low k and raises it at
+    high k. Linear eigenvalue thresholds (the seal linearised about the centred
+    position; the nonlinear Floquet values differ by < 1 % at the paper's
+    unbalance, see test_cli). Qualitative claims: strict inequalities."""
+    ks = jnp.asarray([0.5e7, 1.5e7, 6.5e7])
+
+    @jax.jit
+    @jax.vmap
+    def ws(k):
+        no_seal = rj.stability_threshold(ex.turbopump(k), ONSET_RANGE, throw=False).speed
+        seal = rj.stability_threshold(ex.turbopump(k, seal=True), ONSET_RANGE, throw=False).speed
+        return no_seal, seal
+
+    no_seal, seal = (np.asarray(v) for v in ws(ks))
+    assert np.all(np.isfinite(no_seal)) and np.all(np.isfinite(seal))
+    assert no_seal[0] < no_seal[1] > no_seal[2]
+    assert seal[1] < no_seal[1] and seal[2] > no_seal[2]
+
+
+def test_design_damping_factor_is_smooth_and_exact_at_the_designs():
+    """The damping factors equal the paper's values at both designs and are
+    continuously differentiable in k there (central vs one-sided slopes)."""
+    f = lambda k: ex._design_factor(k, (2.5, 1.0))
+    np.testing.assert_allclose([float(f(1.5e7)), float(f(6.5e7))], [2.5, 1.0], rtol=1e-15)
+    for k in (1.5e7, 6.5e7, 1.5e7 - 5e6, 6.5e7 + 5e6):
+        g = float(jax.grad(f)(k))
+        h = 1e3
+        left, right = (float(f(k)) - float(f(k - h))) / h, (float(f(k + h)) - float(f(k))) / h
+        # the slope scale is 1.5 / 5e7 = 3e-8 per N/m; 1e-3 of it absolute (the
+        # one-sided differences over h = 1e3 N/m see the knee's curvature)
+        np.testing.assert_allclose([left, right], [g, g], rtol=1e-3, atol=3e-11)
