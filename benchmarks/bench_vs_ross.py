@@ -18,7 +18,9 @@ the axial and torsional ones):
 Timing: every function is called once to warm up (for rotorjax that call
 traces and compiles, for ROSS it pays its first-call set-up), then
 ``timeit.repeat(number=1)`` of the warm call, through
-``jax.block_until_ready`` for rotorjax; the minimum is reported. The rotorjax
+``jax.block_until_ready`` for rotorjax; the minimum over ``--repeat`` rounds is
+reported. The two codes are timed alternately, one call each per round, so that
+load from other jobs on a shared machine falls on both alike. The rotorjax
 compile time is the first call minus the warm minimum. Targets: Campbell and
 unbalance response >= 30x faster than ROSS.
 
@@ -81,10 +83,6 @@ def _import_ross():
     return ross
 
 
-def _min_time(fn, repeat, setup="pass"):
-    return min(timeit.repeat(fn, setup=setup, number=1, repeat=repeat))
-
-
 def rotorjax_cases():
     rotor = rj.examples.rotor_example()
     modal = eqx.filter_jit(rj.modal)
@@ -128,15 +126,25 @@ def ross_cases(rs):
     return cases, clear
 
 
-def measure(cases, repeat, setup="pass"):
+def first_calls(cases):
+    """Seconds of each case's first call (rotorjax: trace + compile + run)."""
     out = {}
     for name, fn in cases.items():
         t0 = time.perf_counter()
         fn()
-        first = time.perf_counter() - t0
-        warm = _min_time(fn, repeat, setup)
-        out[name] = dict(first=first, warm=warm)
+        out[name] = time.perf_counter() - t0
     return out
+
+
+def warm_times(ours, theirs, clear, repeat):
+    """Warm minimum of each case for both codes, the two interleaved round by round
+    so that both see the same load on a shared machine."""
+    out = {name: ([], []) for name in ours}
+    for _ in range(repeat):
+        for name, (mine, other) in out.items():
+            mine.extend(timeit.repeat(ours[name], number=1, repeat=1))
+            other.extend(timeit.repeat(theirs[name], setup=clear, number=1, repeat=1))
+    return {name: (min(mine), min(other)) for name, (mine, other) in out.items()}
 
 
 def main():
@@ -145,9 +153,11 @@ def main():
     args = parser.parse_args()
 
     rs = _import_ross()
-    ours = measure(rotorjax_cases(), args.repeat)
-    cases, clear = ross_cases(rs)
-    theirs = measure(cases, args.repeat, setup=clear)
+    ours = rotorjax_cases()
+    theirs, clear = ross_cases(rs)
+    first = first_calls(ours)
+    first_calls(theirs)
+    warm = warm_times(ours, theirs, clear, args.repeat)
 
     print(f"rotorjax {rj.__version__} (jax {jax.__version__}, {jax.devices()[0].platform}) vs "
           f"ROSS {rs.__version__}, rotor_example; warm min of {args.repeat} (timeit number=1); "
@@ -157,8 +167,8 @@ def main():
     print(head)
     print("-" * len(head))
     for name in ours:
-        r, j = theirs[name]["warm"], ours[name]["warm"]
-        compile_s = ours[name]["first"] - j
+        j, r = warm[name]
+        compile_s = first[name] - j
         target = TARGETS.get(name)
         verdict = "-" if target is None else (f">={target:.0f}x " + ("ok" if r / j >= target else "MISS"))
         print(f"{name:<33}{r * 1e3:>10.2f}ms{j * 1e3:>10.3f}ms{r / j:>10.1f}x{verdict:>14}"

@@ -14,10 +14,15 @@ import numpy as np
 
 import rotorjax as rj
 
-# Central differences with relative step 1e-4: truncation ~ (1e-4)^2 times the
-# curvature scale, plus root noise 1e-12 w_s / (1e-4 p): well below 1e-4.
+# Central differences with relative step 1e-4 in L and R: truncation ~ (1e-4)^2
+# times the curvature scale, plus root noise 1e-12 w_s / (1e-4 p): well below
+# 1e-4. In k the step is 1e-6: the designs sit at the ends of the damping
+# factors' C1 knee (`examples._design_factor`), where the curvature jumps, so
+# a central difference has a first-order error h / (4 knee) in the factor's
+# slope (3e-4 relative at h = 1e-4 k); at 1e-6 it is 3e-6, and the root noise
+# 1e-12 / 1e-6 = 1e-6.
 GRADIENT_RTOL = 1e-4
-FD_STEP = 1e-4
+FD_STEP = np.array([1e-4, 1e-4, 1e-6])
 # Few steps per period keep the test fast; the gradient check is of the same
 # discrete model either way.
 SETTINGS = rj.ShootingSettings(steps_per_period=16)
@@ -39,7 +44,7 @@ def test_onset_gradients_match_finite_differences():
         for i in range(3):
             for sign in (1, -1):
                 q = p.copy()
-                q[i] += sign * FD_STEP * p[i]
+                q[i] += sign * FD_STEP[i] * p[i]
                 points.append(q)
     values = np.asarray(jax.jit(jax.vmap(onset))(jnp.asarray(np.array(points)))).reshape(2, 3, 2)
     fd = (values[..., 0] - values[..., 1]) / (2 * FD_STEP * base)

@@ -63,24 +63,35 @@ def _greedy_assign(mac):
 def campbell(rotor, speeds, num_modes=12, hysteretic="rotating_frame") -> CampbellResults:
     """Modal analysis at every speed of `speeds` (rad/s) at once.
 
-    All speeds are solved in one vectorised call (`jax.vmap`); a `lax.scan`
-    then follows each mode from speed to speed by the modal assurance
-    criterion of its complex shape, so crossing and veering modes keep their
-    identity (`CampbellResults.tracked`).
+    All speeds are solved in one vectorised call (`jax.vmap`); each mode is
+    then followed from speed to speed by the modal assurance criterion of its
+    complex shape (greedy assignment, highest MAC first), so crossing and
+    veering modes keep their identity (`CampbellResults.tracked`).
 
     **Arguments:** `rotor`; `speeds` (n_speeds,) rad/s; `num_modes` (static);
     `hysteretic` as in `modal`.
     """
     speeds = jnp.asarray(speeds, dtype=float)
     res = jax.vmap(lambda s: modal(rotor, s, num_modes, hysteretic))(speeds)
-
-    def track(prev, shapes):
-        prev_shapes, prev_order = prev
-        mac = mac_matrix(prev_shapes, shapes)
-        assign, value = _greedy_assign(mac)
-        return (shapes[assign], assign), (assign, value)
-
-    first = (res.mode_shapes[0], jnp.arange(num_modes))
-    _, (order, mac) = jax.lax.scan(track, first, res.mode_shapes)
+    order, mac = _track(res.mode_shapes)
     return CampbellResults(speeds=speeds, wd=res.wd, wn=res.wn, log_dec=res.log_dec,
                            damping_ratio=res.damping_ratio, whirl=res.whirl, order=order, mac=mac)
+
+
+def _track(shapes):
+    """MAC tracking of (n_speeds, num_modes, ndof) shapes: (order, mac), both (n_speeds, num_modes).
+
+    Greedy assignment only permutes rows along with the modes' previous
+    positions, so each speed is matched against the untracked previous speed
+    (all speeds at once) and the permutations are composed afterwards: mode
+    ``j`` sits at ``order[s, j] = assign[s, order[s - 1, j]]``.
+    """
+    previous = jnp.concatenate([shapes[:1], shapes[:-1]])
+    assign, value = jax.vmap(_greedy_assign)(jax.vmap(mac_matrix)(previous, shapes))
+
+    def compose(order, step):
+        a, v = step
+        return a[order], (a[order], v[order])
+
+    _, (order, mac) = jax.lax.scan(compose, jnp.arange(shapes.shape[1]), (assign, value))
+    return order, mac

@@ -1,18 +1,25 @@
 """Complex modal analysis of the linear rotor at one speed."""
 
+from functools import partial
+
 import equinox as eqx
 import jax
 import jax.numpy as jnp
 from jax import Array
 
 from .._assembly import assemble
+from .._checks import concrete
 from .._dofs import DOF_PER_NODE
+from .eigen import eig_right, eig_stopped, eigvals_differentiable, first_order, pencil_vectors
 
 HYSTERETIC = ("rotating_frame", "constant", "none")
 # A node takes part in the whirl classification when its orbit is larger than
 # this fraction of the mode's largest orbit (smaller ones are numerically noise).
 WHIRL_NODE_THRESHOLD = 1e-6
 FORWARD, MIXED, BACKWARD = 1, 0, -1
+# Mode shapes are scaled by their largest translation; translations this close
+# (relative) to it count as equal and the first one is taken.
+NORMALISE_TIE_RTOL = 1e-9
 
 
 class ModalResults(eqx.Module):
@@ -60,18 +67,15 @@ def eig_differentiable(A):
     """Eigenvalues, right vectors V and left vectors W = V^-1; the eigenvalues
     carry exact first derivatives.
 
-    ``jnp.linalg.eig`` cannot differentiate eigenvectors, so the decomposition is
-    computed without gradients and the eigenvalues are re-attached to ``A``
-    through the first-order perturbation formula
-    ``d lambda_k = w_k^H dA v_k / (w_k^H v_k)`` (left vectors ``W = V^-1``), which
-    is exact for simple eigenvalues and works under grad, jacfwd and vmap.
+    ``jnp.linalg.eig`` cannot differentiate eigenvectors, so the vectors carry
+    no gradients and the eigenvalues get the first-order perturbation formula
+    ``d lambda_k = w_k^H dA v_k / (w_k^H v_k)`` (a `jax.custom_jvp`, see
+    `eigen.eig_right`), which is exact for simple eigenvalues and works under
+    grad, jacfwd and vmap. ``W`` costs nothing where it is unused (XLA drops it).
     """
-    A0 = jax.lax.stop_gradient(A)
-    lam, V = jnp.linalg.eig(A0)
-    W = jnp.linalg.inv(V)
-    dA = (A - A0).astype(V.dtype)
-    lam = lam + jnp.einsum("ki,ij,jk->k", W, dA, V)
-    return lam, V, W
+    lam, V = eig_right(A)
+    V = jax.lax.stop_gradient(V)
+    return lam, V, jnp.linalg.inv(V)
 
 
 def whirl_measures(shapes):
@@ -96,18 +100,40 @@ def _normalise(shapes):
     n = shapes.shape[-1]
     trans = jnp.zeros(n, bool).at[0::DOF_PER_NODE].set(True).at[1::DOF_PER_NODE].set(True)
     mag = jnp.where(trans, jnp.abs(shapes), 0.0)
-    k = jnp.argmax(mag, -1)
+    # First translation within a rounding tolerance of the largest: symmetric
+    # rotors have ties, which rounding alone must not decide.
+    k = jnp.argmax(mag >= (1 - NORMALISE_TIE_RTOL) * jnp.max(mag, -1, keepdims=True), -1)
     ref = jnp.take_along_axis(shapes, k[..., None], -1)
     return shapes / ref
 
 
-def _candidates(sm, hysteretic_sign):
-    """All eigenpairs of one linear system, unsorted, with left vectors."""
-    lam, V, W = eig_differentiable(state_matrix(sm.M, sm.damping(), sm.stiffness(hysteretic_sign)))
-    n = sm.M.shape[0]
-    shapes = _normalise(jax.lax.stop_gradient(V[:n].T))
+def _shapes(V_q):
+    """Normalised displacement shapes (m, ndof) and their whirl measures."""
+    shapes = _normalise(jax.lax.stop_gradient(V_q))
     frac, whirl = whirl_measures(shapes)
-    return lam, V, W, shapes, frac, whirl
+    return shapes, frac, whirl
+
+
+def _modes_by_pencil(sm, sign, num_modes, unshifted=False):
+    """Eigenvalues without vectors, then inverse iteration for the selected modes only.
+
+    ``unshifted``: the rotating-frame policy on a rotor whose ``eta_h`` is
+    traced but zero at run time; the shift is zero, its derivative is not.
+    """
+    M, D, K = sm.M, sm.damping(), sm.stiffness(sign)
+    A = state_matrix(M, D, K)
+    lam = _eigvals_unshifted(A, _shift_matrix(sm), sm.speed) if unshifted else eigvals_differentiable(A)
+    order, valid = _order(lam, num_modes)
+    lam = lam[order]
+    return lam, valid, pencil_vectors(M, D, K, lam)
+
+
+def _modes_by_eig(sm, num_modes):
+    """All right and left vectors: the rotating-frame hysteretic shift needs them."""
+    lam, V, W = eig_differentiable(state_matrix(sm.M, sm.damping(), sm.stiffness(-1.0)))
+    lam = lam + _fast_forward_shift(sm, lam, V, W)
+    order, valid = _order(lam, num_modes)
+    return lam[order], valid, V[: sm.M.shape[0], order].T
 
 
 def forward_projector(n_nodes):
@@ -122,17 +148,47 @@ def forward_projector(n_nodes):
     return jnp.kron(jnp.eye(n_nodes), node)
 
 
+def _shift_matrix(sm):
+    """``B = M^-1 K_h P_f``: the rotating-frame shift is ``2 w^H [0; B] v``."""
+    n = sm.M.shape[0]
+    return jnp.linalg.solve(sm.M, sm.K_h).astype(complex) @ forward_projector(n // 4)
+
+
+def _faster_than_spin(lam, speed):
+    return jax.lax.stop_gradient(lam.imag) > jax.lax.stop_gradient(speed)
+
+
 def _fast_forward_shift(sm, lam, V, W):
     """First-order eigenvalue shift turning the constant-form hysteretic term
     (``s = -1``, solved exactly) into ``s = +1`` for the forward-whirling part of
     modes with ``wd > speed``: ``d lambda = 2 w^H [0; M^-1 K_h P_f] v`` there,
     zero elsewhere (error O(eta_h^2))."""
     n = sm.M.shape[0]
-    P_f = forward_projector(n // 4)
-    B = jnp.linalg.solve(sm.M, sm.K_h).astype(V.dtype) @ P_f
-    d = jnp.einsum("ki,ij,jk->k", W[:, n:], B, V[:n])
-    fast = jax.lax.stop_gradient(lam.imag) > jax.lax.stop_gradient(sm.speed)
-    return jnp.where(fast, 2 * d, 0.0)
+    d = first_order(W[:, n:], _shift_matrix(sm), V[:n])
+    return jnp.where(_faster_than_spin(lam, sm.speed), 2 * d, 0.0)
+
+
+@jax.custom_jvp
+def _eigvals_unshifted(A, B, speed):
+    """Eigenvalues of `A` plus the rotating-frame shift, for ``B = 0`` at run time.
+
+    The shift is then zero, so only ``geev`` without vectors runs; the JVP is
+    that of `_modes_by_eig` at ``B = 0``: the perturbation formula in ``dA``
+    plus the shift's term in ``dB`` (its terms in ``B`` vanish).
+    """
+    del B, speed
+    return jnp.linalg.eigvals(A)
+
+
+@_eigvals_unshifted.defjvp
+def _eigvals_unshifted_jvp(primals, tangents):
+    (A, B, speed), (dA, dB, _) = primals, tangents
+    lam, V, W, A0 = eig_stopped(A)
+    n = B.shape[0]
+    fast = _faster_than_spin(lam, speed)
+    shift = lambda B: jnp.where(fast, 2 * first_order(W[:, n:], B, V[:n]), 0.0)
+    # Primal value ``lam``, first-order in A and B for an enclosing derivative (see eigen.py).
+    return lam + first_order(W, A - A0, V) + shift(B), first_order(W, dA, V) + shift(dB)
 
 
 def modal(rotor, speed=0.0, num_modes=12, hysteretic="rotating_frame") -> ModalResults:
@@ -160,6 +216,15 @@ def modal(rotor, speed=0.0, num_modes=12, hysteretic="rotating_frame") -> ModalR
       for every mode, solved exactly (what a time integration sees).
     - ``"none"``: drop the circulatory hysteretic term.
 
+    Numerics: the eigenvalues come from LAPACK ``geev`` without vectors and
+    the shapes of the ``num_modes`` selected modes from inverse iteration on
+    ``lambda^2 M + lambda D + K`` (`eigen.pencil_vectors`), about half the cost
+    of ``geev`` with vectors. The rotating-frame shift needs every right and
+    left vector, so that policy solves for them on a rotor with ``eta_h > 0``;
+    where ``eta_h`` is traced (a rotor passed through `jax.jit`) the choice is
+    made at run time (`jax.lax.cond`). Eigenvalue derivatives are the
+    first-order perturbation formula (exact for simple eigenvalues) on every path.
+
     **Arguments:**
 
     - `rotor`: a `Rotor`.
@@ -172,22 +237,29 @@ def modal(rotor, speed=0.0, num_modes=12, hysteretic="rotating_frame") -> ModalR
     if hysteretic not in HYSTERETIC:
         raise ValueError(f"modal(hysteretic={hysteretic!r}) is invalid: use one of {HYSTERETIC}")
     sm = assemble(rotor, speed)
-    rotating = hysteretic == "rotating_frame" and rotor.has_hysteretic_damping
-    sign = 0.0 if hysteretic == "none" or not rotor.has_hysteretic_damping else -1.0
-    lam, V, W, shapes, frac, whirl = _candidates(sm, sign)
-    if rotating:
-        lam = lam + _fast_forward_shift(sm, lam, V, W)
-    return _select(lam, shapes, frac, whirl, jnp.ones(lam.shape, bool), sm.speed, num_modes)
+    if hysteretic != "rotating_frame" or not rotor.has_hysteretic_damping:
+        sign = 0.0 if hysteretic == "none" or not rotor.has_hysteretic_damping else -1.0
+        lam, valid, vectors = _modes_by_pencil(sm, sign, num_modes)
+    elif all(concrete(e.eta_h) is not None for e in rotor.shaft_elements):
+        lam, valid, vectors = _modes_by_eig(sm, num_modes)
+    else:  # eta_h traced (e.g. the rotor is an argument of jit): decide at run time
+        lam, valid, vectors = jax.lax.cond(jnp.any(sm.K_h != 0), partial(_modes_by_eig, num_modes=num_modes),
+                                           partial(_modes_by_pencil, sign=-1.0, num_modes=num_modes,
+                                                   unshifted=True), sm)
+    shapes, frac, whirl = _shapes(vectors)
+    return _results(lam, valid, shapes, frac, whirl, sm.speed)
 
 
-def _select(lam, shapes, frac, whirl, ok, speed, num_modes):
+def _order(lam, num_modes):
+    """Indices of the `num_modes` eigenvalues with the smallest Im > 0, and validity."""
     wd0 = jax.lax.stop_gradient(lam.imag)
     # Keep Im > 0; a tiny relative threshold drops real (overdamped/rigid) roots.
-    keep = ok & (wd0 > 1e-9 * jnp.max(jnp.abs(jax.lax.stop_gradient(lam))))
-    key = jnp.where(keep, wd0, jnp.inf)
-    order = jnp.argsort(key)[:num_modes]
-    valid = keep[order]
-    lam = lam[order]
+    keep = wd0 > 1e-9 * jnp.max(jnp.abs(jax.lax.stop_gradient(lam)))
+    order = jnp.argsort(jnp.where(keep, wd0, jnp.inf))[:num_modes]
+    return order, keep[order]
+
+
+def _results(lam, valid, shapes, frac, whirl, speed):
     wn = jnp.abs(lam)
     return ModalResults(
         speed=speed,
@@ -196,8 +268,8 @@ def _select(lam, shapes, frac, whirl, ok, speed, num_modes):
         wd=lam.imag,
         damping_ratio=-lam.real / wn,
         log_dec=-2 * jnp.pi * lam.real / lam.imag,
-        whirl=whirl[order],
-        forward_fraction=frac[order],
-        mode_shapes=shapes[order],
+        whirl=whirl,
+        forward_fraction=frac,
+        mode_shapes=shapes,
         valid=valid,
     )
