@@ -22,6 +22,13 @@ from ._analysis.unbalance import ForcedResponseResults as ForcedResponseResults 
 from ._analysis.unbalance import unbalance_response as unbalance_response  # noqa: E402
 from ._assembly import SystemMatrices as SystemMatrices  # noqa: E402
 from ._assembly import assemble as assemble  # noqa: E402
+from ._design import EigenvalueOnset as EigenvalueOnset  # noqa: E402
+from ._design import FloquetOnset as FloquetOnset  # noqa: E402
+from ._design import SealDesignProblem as SealDesignProblem  # noqa: E402
+from ._design import SealDesignResult as SealDesignResult  # noqa: E402
+from ._design import SealGridResult as SealGridResult  # noqa: E402
+from ._design import optimise_seal as optimise_seal  # noqa: E402
+from ._design import seal_grid as seal_grid  # noqa: E402
 from ._dofs import DOF_NAMES as DOF_NAMES  # noqa: E402
 from ._elements.bearing import BearingElement as BearingElement  # noqa: E402
 from ._elements.black_childs import ChildsCoefficients as ChildsCoefficients  # noqa: E402

@@ -39,7 +39,7 @@ import jax.numpy as jnp
 from jax import Array
 
 from .._checks import require
-from .black_childs import black_childs
+from .black_childs import axial_velocity, black_childs
 
 # Above this eccentricity ratio the coefficient laws are frozen: at 0.999,
 # (1 - e^2)^-2.5 is already 5.6e6, so the force is a very stiff wall that keeps
@@ -286,6 +286,23 @@ class BlackChildsSeal(AbstractMuszynskaSeal):
         """``(K0, D0, mf)`` at ``speed`` (rad/s): N/m, N s/m, kg."""
         r = self.childs(speed)
         return r.K0, r.D0, r.mf
+
+    def leakage(self, speed):
+        """Leakage mass flow through the centred seal at ``speed`` (rad/s), kg/s.
+
+        ``Q = rho V 2 pi R c``: the mean axial velocity ``V`` from the
+        Black–Childs pressure balance ``dP = (1 + z + 2 sigma(V)) rho V^2 / 2``
+        (`axial_velocity`) times the annulus area ``2 pi R c`` (thin annulus,
+        ``c << R``). The spin raises the Hirs friction factor through ``Re_v``,
+        so the leakage falls slightly with speed. Differentiable in the
+        geometry, the fluid, ``dP`` and the speed (first derivatives exact, by
+        the implicit function theorem on the velocity solve).
+
+        **References:** Childs (1983); Black & Jenssen (1969–70); REFERENCE.md §4.1.
+        """
+        V = axial_velocity(self.L, self.R, self.clearance, self.dP, self.rho, self.nu,
+                           speed, self.z, self.n0, self.m0)
+        return self.rho * V * 2 * jnp.pi * self.R * self.clearance
 
     def at_speed(self, speed):
         """A `MuszynskaSeal` with the coefficients frozen at ``speed`` (rad/s)."""

@@ -1,0 +1,529 @@
+"""Seal design: maximise the onset speed over seal length and radius under a leakage limit.
+
+The design variables are the length ``L`` and radius ``R`` of the rotor's
+Black–Childs seal, inside a box ``L_lo <= L <= L_hi``, ``R_lo <= R <= R_hi``,
+with the leakage ``Q(L, R) <= Q_max`` at the operating speed. The objective is
+the stability margin ``w_s - w_op`` at one support stiffness, or a soft minimum
+of it over several (the worst case over a range of stiffnesses).
+
+**The leakage limit is a lower bound on the length.** Black–Childs leakage
+falls strictly with the length (more friction loss at the same pressure drop),
+so ``Q <= Q_max`` is exactly ``L >= L_min(R)``, the shortest seal that meets
+the limit at radius ``R``. From ``dP = (1 + z + 2 lam L / c) rho V^2 / 2`` with
+``V = Q_max / (rho 2 pi R c)`` (and ``lam`` independent of ``L``)::
+
+    L_min(R) = c (2 dP / (rho V^2) - 1 - z) / (2 lam(V, R))
+
+in closed form. The feasible set is therefore mapped exactly onto the unit
+square ``s in [0, 1]^2``::
+
+    R = R_lo + s_1 (R_top - R_lo),   L = L_low(R) + s_0 (L_hi - L_low(R)),
+    L_low(R) = clip(L_min(R), L_lo, L_hi),
+
+with ``R_top <= R_hi`` the largest radius for which ``L_min(R) <= L_hi``. An
+optax transformation (Rprop by default, see `default_optimiser`) then runs on
+``s`` with its updates clipped to the square. This is chosen over a penalty or
+an augmented Lagrangian because every iterate is feasible, the optimum can sit
+exactly on the leakage limit or on a bound (where the grid's corner points
+are), and the constraint costs no onset-speed evaluations (``L_min`` is a
+formula); over a sigmoid map because a sigmoid reaches a bound only at
+infinity, so an optimum on a bound, the usual case, would never be reached. It
+assumes, as is true of the seals built here, that the clearance and the fluid
+depend on ``R`` only, and that ``L_min`` grows with ``R`` (wider seals leak
+more).
+
+**References:** Childs (1983) and REFERENCE.md §4.1 for the leakage;
+M. Riedmiller and H. Braun, "A direct adaptive method for faster
+backpropagation learning: the RPROP algorithm", IEEE ICNN (1993) 586–591;
+D. P. Bertsekas, *Nonlinear Programming* (1999) §2.3, projected gradient methods.
+"""
+
+from collections.abc import Callable
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jax import Array
+
+from . import examples
+from ._analysis.stability import stability_threshold
+from ._elements.black_childs import black_childs_from_reynolds
+from ._elements.seal import BlackChildsSeal
+from ._periodic.onset import onset_speed
+from ._periodic.shooting import ShootingSettings
+
+# Grid points and iterates count as meeting the limit when Q <= Q_max (1 + this):
+# the leakage on the limit (L = L_min) reproduces Q_max to the rounding of the
+# velocity solve (~1e-15), never to more than 1e-9.
+LEAKAGE_RTOL = 1e-9
+# Bisection steps for R_top (the bracket [R_lo, R_hi] shrinks to 2^-60 of itself).
+R_TOP_BISECTIONS = 60
+# `optimise_seal` gives up (status max_steps) after this many optimiser updates
+# in a row that leave the design unchanged.
+STALL_UPDATES = 10
+
+DESIGN_CONVERGED, DESIGN_MAX_STEPS, DESIGN_ONSET_FAILED = range(3)
+MESSAGES = {
+    DESIGN_CONVERGED: "converged: the gradient not blocked by a bound is below gtol",
+    DESIGN_MAX_STEPS: "max_steps reached before the gradient fell below gtol: the best iterate is "
+                      "returned; raise max_steps or gtol, or tune the optimiser's learning rate",
+    DESIGN_ONSET_FAILED: "the onset speed failed at an iterate (not bracketed or shooting failed): "
+                         "widen the onset strategy's speed_range; the best iterate so far is returned",
+}
+
+
+def _range(name, bounds, unit):
+    lo, hi = (float(v) for v in bounds)
+    if not 0 < lo < hi:
+        raise ValueError(f"SealDesignProblem.{name}={(lo, hi)!r} is invalid: need 0 < lo < hi ({unit}); "
+                         "give the bounds as (lower, upper)")
+    return lo, hi
+
+
+def _speeds(cls, speed_range):
+    lo, hi = (float(v) for v in speed_range)
+    if not 0 < lo < hi:
+        raise ValueError(f"{cls}.speed_range={(lo, hi)!r} is invalid: need 0 < lo < hi (rad/s)")
+    return lo, hi
+
+
+class FloquetOnset(eqx.Module):
+    """Onset speed ``w_s`` from the Floquet multipliers (`onset_speed`), the nonlinear seal.
+
+    **Arguments:** `unbalance`: sequence of `Unbalance`; `speed_range`:
+    ``(lo, hi)`` searched for ``w_s``, rad/s; `n_bracket`: bracketing grid
+    size (>= 2); `settings`: `ShootingSettings` (default 64 Newmark steps per
+    period); `tol`: relative tolerance on ``w_s``.
+
+    **Raises:** `ValueError` unless ``0 < lo < hi`` and ``n_bracket >= 2``.
+    """
+
+    unbalance: tuple = eqx.field(converter=tuple)
+    speed_range: tuple[float, float] = eqx.field(static=True, converter=lambda r: _speeds("FloquetOnset", r))
+    n_bracket: int = eqx.field(static=True, default=5)
+    settings: ShootingSettings = ShootingSettings(steps_per_period=64)
+    tol: float = eqx.field(static=True, default=1e-9)
+
+    def __check_init__(self):
+        if int(self.n_bracket) < 2:
+            raise ValueError(f"FloquetOnset.n_bracket={self.n_bracket!r} is invalid: use at least 2 speeds")
+
+    def __call__(self, rotor):
+        """``(w_s, ok)``: rad/s and whether it was found."""
+        res = onset_speed(rotor, self.unbalance, self.speed_range, n_bracket=self.n_bracket,
+                          settings=self.settings, tol=self.tol, throw=False)
+        return res.speed, res.status == 0
+
+
+class EigenvalueOnset(eqx.Module):
+    """Linear onset speed (`stability_threshold`, the seal linearised about the centre).
+
+    Much cheaper than `FloquetOnset`: on the 2-core development box its
+    optimiser step compiles in about 30 s instead of 1.5 to 4 min, and the
+    benchmark's 8 x 8 grid at two stiffnesses takes 97 s instead of 394 s,
+    compilation included. On the turbopump it is within 1.2 % of the Floquet
+    onset speed, with the same trends in ``L`` and ``R``
+    (benchmarks/seal_design.py). Its gradient is `stability_threshold`'s
+    (implicit function theorem on the critical eigenvalue).
+
+    **Arguments:** `speed_range`: ``(lo, hi)``, rad/s; `n_grid`: bracketing
+    grid size; `bisections`: bisection steps after bracketing.
+
+    **Raises:** `ValueError` unless ``0 < lo < hi``.
+    """
+
+    speed_range: tuple[float, float] = eqx.field(static=True, converter=lambda r: _speeds("EigenvalueOnset", r))
+    n_grid: int = eqx.field(static=True, default=64)
+    bisections: int = eqx.field(static=True, default=60)
+
+    def __call__(self, rotor):
+        """``(w_s, ok)``: rad/s and whether it was found."""
+        res = stability_threshold(rotor, self.speed_range, n_grid=self.n_grid,
+                                  bisections=self.bisections, throw=False)
+        return res.speed, res.status == 0
+
+
+def turbopump_seal_rotor(L, R, k):
+    """The paper's turbopump at support stiffness `k` (N/m) with its impeller seal of
+    length `L` and radius `R` (m), clearance scaled with the radius (paper Fig. 12)."""
+    return examples.turbopump(k, seal=True, seal_length=L, seal_radius=R)
+
+
+def designed_seal(rotor) -> BlackChildsSeal:
+    """The rotor's one `BlackChildsSeal`, the seal being designed."""
+    seals = [s for s in rotor.seal_elements if isinstance(s, BlackChildsSeal)]
+    if len(seals) != 1:
+        raise ValueError(f"SealDesignProblem.build returned a rotor with {len(seals)} BlackChildsSeal "
+                         "elements: the designed seal must be its only BlackChildsSeal")
+    return seals[0]
+
+
+class SealDesignProblem(eqx.Module):
+    """A seal design space, its leakage limit and the onset-speed objective.
+
+    The objective of a design ``(L, R)`` is the soft minimum over the support
+    stiffnesses ``k_i`` of the margins ``m_i = w_s(L, R, k_i) - w_op``::
+
+        J = -tau log sum_i exp(-m_i / tau),   min_i m_i - tau log n <= J <= min_i m_i,
+
+    so ``J = w_s - w_op`` exactly for one stiffness, and for several it is the
+    worst case made smooth where the worst stiffness switches (``tau`` is
+    `softmin_width`). `optimise_seal` and `seal_grid` share one problem, so they
+    compare on the same objective and feasible set.
+
+    **Arguments:**
+
+    - `onset`: the onset-speed strategy, `FloquetOnset` (nonlinear seal,
+      shooting + Floquet) or `EigenvalueOnset` (linearised, cheap).
+    - `leakage_limit`: largest admissible leakage ``Q_max``, kg/s (> 0).
+    - `operating_speed`: ``w_op``, rad/s (>= 0); the leakage is evaluated at
+      this speed and the margin measured from it.
+    - `stiffnesses`: support stiffnesses ``k_i`` passed to `build`, N/m (one or more).
+    - `length_bounds`: ``(L_lo, L_hi)``, m. `radius_bounds`: ``(R_lo, R_hi)``, m.
+      Defaults: 10..40 mm around the paper's 21 mm; the paper's Fig. 12 radii 30..60 mm.
+    - `softmin_width`: ``tau``, rad/s (> 0); the default 25 rad/s keeps ``J``
+      within ``25 log n`` rad/s of the worst case.
+    - `build`: ``(L, R, k) -> Rotor`` with exactly one `BlackChildsSeal` (the
+      designed one; its clearance and fluid may depend on ``R``, not on ``L``),
+      traceable in all three; default `turbopump_seal_rotor`.
+
+    **Raises:** `ValueError` for inverted or non-positive bounds, a leakage
+    limit <= 0, a negative operating speed, no stiffness or a non-positive one,
+    ``softmin_width <= 0``, a `build` without exactly one `BlackChildsSeal`, or
+    a limit that no design in the bounds meets.
+    """
+
+    onset: FloquetOnset | EigenvalueOnset
+    leakage_limit: Array
+    operating_speed: Array
+    stiffnesses: Array  # (nk,)
+    length_bounds: tuple[float, float] = eqx.field(static=True)
+    radius_bounds: tuple[float, float] = eqx.field(static=True)
+    softmin_width: Array
+    build: Callable = eqx.field(static=True)
+
+    def __init__(self, onset, *, leakage_limit, operating_speed, stiffnesses=(6.5e7,),
+                 length_bounds=(0.010, 0.040), radius_bounds=(0.030, 0.060), softmin_width=25.0,
+                 build=turbopump_seal_rotor):
+        if not isinstance(onset, (FloquetOnset, EigenvalueOnset)):
+            raise ValueError(f"SealDesignProblem.onset={type(onset).__name__} is invalid: pass "
+                             "FloquetOnset(...) or EigenvalueOnset(...)")
+        self.length_bounds = _range("length_bounds", length_bounds, "m")
+        self.radius_bounds = _range("radius_bounds", radius_bounds, "m")
+        for name, v, fix in (("leakage_limit", leakage_limit, "must be > 0 (kg/s)"),
+                             ("softmin_width", softmin_width, "must be > 0 (rad/s)")):
+            if not float(v) > 0:
+                raise ValueError(f"SealDesignProblem.{name}={float(v)!r} is invalid: {fix}")
+        if not float(operating_speed) >= 0:
+            raise ValueError(f"SealDesignProblem.operating_speed={float(operating_speed)!r} is invalid: "
+                             "must be >= 0 (rad/s)")
+        ks = np.atleast_1d(np.asarray(stiffnesses, dtype=float))
+        if ks.ndim != 1 or ks.size == 0 or not np.all(ks > 0):
+            raise ValueError(f"SealDesignProblem.stiffnesses={ks.tolist()!r} is invalid: give one or "
+                             "more support stiffnesses > 0 (N/m)")
+        self.onset, self.build = onset, build
+        self.leakage_limit, self.operating_speed, self.softmin_width = (
+            jnp.asarray(float(v)) for v in (leakage_limit, operating_speed, softmin_width))
+        self.stiffnesses = jnp.asarray(ks)
+        designed_seal(build(self.length_bounds[1], self.radius_bounds[0], ks[0]))  # checks `build`
+        q = float(_leakage(self, self.length_bounds[1], self.radius_bounds[0]))
+        if q > float(leakage_limit) * (1 + LEAKAGE_RTOL):
+            raise ValueError(
+                f"SealDesignProblem.leakage_limit={float(leakage_limit)!r} is invalid: no design in the "
+                f"bounds meets it (the least-leaking one, L = {self.length_bounds[1]} m, R = "
+                f"{self.radius_bounds[0]} m, leaks {q:.4g} kg/s); raise the limit, the upper length "
+                "bound or lower the lower radius bound")
+
+    def leakage(self, L, R):
+        """Leakage of the design ``(L, R)`` (m) at the operating speed, kg/s."""
+        return _leakage(self, L, R)
+
+    def minimum_length(self, R):
+        """``L_min(R)``, m: the length at which the seal of radius `R` (m) leaks
+        exactly the limit (closed form; <= 0 when every length meets it)."""
+        return _minimum_length(self, R)
+
+
+def _leakage(problem, L, R):
+    """Leakage of the design ``(L, R)`` at the operating speed, kg/s."""
+    seal = designed_seal(problem.build(L, R, problem.stiffnesses[0]))
+    return seal.leakage(problem.operating_speed)
+
+
+def _minimum_length(problem, R):
+    """``L_min(R)``: the length at which the seal of radius `R` (m) leaks exactly the
+    limit, m (closed form, see the module docstring; <= 0 when any length meets it)."""
+    s = designed_seal(problem.build(problem.length_bounds[0], R, problem.stiffnesses[0]))
+    V = problem.leakage_limit / (s.rho * 2 * jnp.pi * s.R * s.clearance)
+    lam = black_childs_from_reynolds(2 * V * s.clearance / s.nu, s.L, s.R, s.clearance, s.nu,
+                                     problem.operating_speed, s.z, s.n0, s.m0).lam
+    return s.clearance * (2 * s.dP / (s.rho * V**2) - 1 - s.z) / (2 * lam)
+
+
+@eqx.filter_jit
+def _radius_top(problem):
+    """Largest feasible radius ``R_top``: ``L_min(R_top) = L_hi``, or ``R_hi``, m."""
+    (_, l_hi), (r_lo, r_hi) = problem.length_bounds, problem.radius_bounds
+
+    def bisect(_, ab):
+        a, b = ab
+        m = 0.5 * (a + b)
+        ok = _minimum_length(problem, m) <= l_hi
+        return jnp.where(ok, m, a), jnp.where(ok, b, m)
+
+    top_ok = _minimum_length(problem, jnp.asarray(r_hi)) <= l_hi
+    a, _ = jax.lax.fori_loop(0, R_TOP_BISECTIONS, bisect, (jnp.asarray(r_lo), jnp.asarray(r_hi)))
+    return jnp.where(top_ok, r_hi, a)
+
+
+def _design(problem, r_top, s):
+    """The feasible design ``(L, R)`` (m) of the unit-square point `s` (2,)."""
+    (l_lo, l_hi), r_lo = problem.length_bounds, problem.radius_bounds[0]
+    R = r_lo + s[1] * (r_top - r_lo)
+    l_low = jnp.clip(_minimum_length(problem, R), l_lo, l_hi)
+    return l_low + s[0] * (l_hi - l_low), R
+
+
+def _unit(problem, r_top, L, R):
+    """Inverse of `_design`, clipped to the square (an infeasible design moves onto the limit)."""
+    (l_lo, l_hi), r_lo = problem.length_bounds, problem.radius_bounds[0]
+    s1 = jnp.clip((R - r_lo) / (r_top - r_lo), 0.0, 1.0)
+    l_low = jnp.clip(_minimum_length(problem, r_lo + s1 * (r_top - r_lo)), l_lo, l_hi)
+    s0 = jnp.clip((L - l_low) / jnp.maximum(l_hi - l_low, 1e-300), 0.0, 1.0)
+    return jnp.stack([s0, s1])
+
+
+def _onsets(problem, L, R):
+    """``(w_s (nk,), ok (nk,))`` of the design at every stiffness."""
+    return jax.vmap(lambda k: problem.onset(problem.build(L, R, k)))(problem.stiffnesses)
+
+
+def _objective(problem, onsets):
+    """Soft minimum of the margins ``w_s - w_op`` over the stiffnesses, rad/s."""
+    tau = problem.softmin_width
+    return -tau * jax.nn.logsumexp(-(onsets - problem.operating_speed) / tau)
+
+
+@eqx.filter_jit
+def _evaluate(problem, r_top, s):
+    """Objective, its gradient in `s`, and the design's data at the unit-square point `s`."""
+
+    def objective(s):
+        L, R = _design(problem, r_top, s)
+        w, ok = _onsets(problem, L, R)
+        return _objective(problem, w), (L, R, w, ok)
+
+    (J, (L, R, w, ok)), g = jax.value_and_grad(objective, has_aux=True)(s)
+    return J, g, L, R, w, ok, _leakage(problem, L, R)
+
+
+class SealDesignResult(eqx.Module):
+    """The seal optimiser's best design and its path.
+
+    - `length`, `radius`: the best design, m (the best evaluated iterate).
+    - `objective`: its ``J`` (soft-min margin), rad/s; `onset`: (nk,) its ``w_s``, rad/s.
+    - `leakage`: its leakage at the operating speed, kg/s.
+    - `path_length`, `path_radius`, `path_objective`, `path_leakage`: (n_iter,)
+      every evaluated iterate, in order (m, m, rad/s, kg/s).
+    - `path_onset`: (n_iter, nk) ``w_s``, rad/s; `path_ok`: (n_iter, nk) bool.
+    - `evaluations`: onset-speed solves, ``n_iter * nk`` (each with its gradient).
+    - `iterations`: ``n_iter``; `status`: 0 converged, 1 max_steps, 2 onset failed.
+    - `radius_top`: the largest radius that can meet the leakage limit, m.
+    """
+
+    length: Array
+    radius: Array
+    objective: Array
+    onset: Array
+    leakage: Array
+    path_length: Array
+    path_radius: Array
+    path_objective: Array
+    path_leakage: Array
+    path_onset: Array
+    path_ok: Array
+    evaluations: int
+    iterations: int
+    status: int
+    radius_top: Array
+
+    @property
+    def success(self):
+        return self.status == DESIGN_CONVERGED
+
+    def message(self):
+        return MESSAGES[int(self.status)]
+
+
+def default_optimiser():
+    """Rprop (optax) on the unit square: initial step 0.15 of each range, at most 0.5.
+
+    The gradients here are exact and deterministic, the setting Rprop was made
+    for: each coordinate's step grows by 1.2 while its gradient keeps its sign
+    (so a bound, where the optimum usually sits, is reached in a few steps) and
+    halves when the sign flips (so an interior optimum is converged on). Adam
+    was tried first: on the turbopump at k = 6.5e7 N/m its second-moment memory
+    of the large early gradients made it crawl after the radius gradient
+    reversed, and it had not reached the optimum corner after 25 iterates
+    (Rprop: 13; tests/test_design.py and benchmarks/seal_design.py).
+    """
+    import optax
+
+    return optax.rprop(0.15, max_step_size=0.5)
+
+
+def optimise_seal(problem, *, optimiser=None, start=None, max_steps=20, gtol=1.0) -> SealDesignResult:
+    """Maximise the soft-min margin of `problem` over seal length and radius.
+
+    Gradient ascent with an optax transformation on exact gradients of the
+    onset speed (implicit function theorem through shooting and Floquet, or
+    through the eigenvalue threshold), in the unit-square coordinates of the
+    module docstring, so that every iterate meets the bounds and the leakage
+    limit. Each iterate costs one onset solve and its gradient per stiffness.
+    Stops at a first-order optimum (every component of ``dJ/ds`` that a bound
+    does not block is at most `gtol`: moving across the whole range of any
+    free coordinate would change ``J`` by at most about `gtol`; an optimum in
+    a corner of the square, on two bounds, stops at once), after `max_steps`
+    evaluations, or when an onset solve fails. The step size is not a
+    stopping test: far from an optimum it is small where momentum reverses
+    (Adam) and zero after a sign change (optax's Rprop). The best evaluated
+    iterate is returned, so its objective is a computed one.
+
+    **Arguments:**
+
+    - `problem`: a `SealDesignProblem`.
+    - `optimiser`: an `optax.GradientTransformation` (it minimises ``-J``);
+      default `default_optimiser()` (Rprop). An update that leaves the design
+      unchanged costs no onset solve; `STALL_UPDATES` of them in a row stop
+      the run.
+    - `start`: ``(L, R)`` start, m; default the centre of the unit square. A
+      start outside the feasible set is moved onto it (its unit coordinates clipped).
+    - `max_steps`: most iterates evaluated (>= 1), i.e. at most
+      ``max_steps * nk`` onset solves.
+    - `gtol`: optimality tolerance on the free components of ``dJ/ds``, rad/s
+      per unit range (> 0).
+
+    **Returns:** `SealDesignResult`.
+
+    **Raises:** `ValueError` for ``max_steps < 1`` or ``gtol <= 0``.
+    """
+    import optax
+
+    if int(max_steps) < 1:
+        raise ValueError(f"optimise_seal: max_steps={max_steps!r} is invalid: evaluate at least 1 iterate")
+    if not float(gtol) > 0:
+        raise ValueError(f"optimise_seal: gtol={gtol!r} is invalid: must be > 0 (rad/s per unit range)")
+    optimiser = default_optimiser() if optimiser is None else optimiser
+    r_top = _radius_top(problem)
+    if start is None:
+        s = jnp.array([0.5, 0.5])
+    else:
+        s = _unit(problem, r_top, jnp.asarray(float(start[0])), jnp.asarray(float(start[1])))
+    state = optimiser.init(s)
+    update = jax.jit(optimiser.update)
+    rows, status, stalled, fresh = [], DESIGN_MAX_STEPS, 0, True
+    while len(rows) < int(max_steps) and stalled < STALL_UPDATES:
+        if fresh:
+            J, g, L, R, w, ok, q = _evaluate(problem, r_top, s)
+            rows.append((L, R, J, q, w, ok))
+            if not bool(jnp.all(ok)):
+                status = DESIGN_ONSET_FAILED
+                break
+            # First-order optimality on the square: the gradient components no bound blocks.
+            blocked = ((s <= 0) & (g < 0)) | ((s >= 1) & (g > 0))
+            if float(jnp.max(jnp.where(blocked, 0.0, jnp.abs(g)))) <= gtol:
+                status = DESIGN_CONVERGED
+                break
+        updates, state = update(-g, state, s)
+        s_new = jnp.clip(optax.apply_updates(s, updates), 0.0, 1.0)
+        # An unchanged point (a zero step, or a step clipped back onto a bound)
+        # is not solved again: the optimiser is updated with the same gradient.
+        fresh = not bool(jnp.all(s_new == s))
+        stalled = 0 if fresh else stalled + 1
+        s = s_new
+    return _result(problem, rows, status, r_top)
+
+
+def _result(problem, rows, status, r_top):
+    L, R, J, q, w, ok = (np.asarray(jnp.stack(col)) for col in zip(*rows))
+    good = np.all(ok, axis=1) & (q <= float(problem.leakage_limit) * (1 + LEAKAGE_RTOL))
+    i = int(np.argmax(np.where(good, J, -np.inf))) if good.any() else len(rows) - 1
+    return SealDesignResult(
+        length=jnp.asarray(L[i]), radius=jnp.asarray(R[i]), objective=jnp.asarray(J[i]),
+        onset=jnp.asarray(w[i]), leakage=jnp.asarray(q[i]), path_length=jnp.asarray(L),
+        path_radius=jnp.asarray(R), path_objective=jnp.asarray(J), path_leakage=jnp.asarray(q),
+        path_onset=jnp.asarray(w), path_ok=jnp.asarray(ok), evaluations=len(rows) * w.shape[1],
+        iterations=len(rows), status=status, radius_top=r_top)
+
+
+class SealGridResult(eqx.Module):
+    """A brute-force grid over the seal design box.
+
+    - `lengths`: (nL,) m; `radii`: (nR,) m (both include the bounds).
+    - `onset`: (nL, nR, nk) ``w_s``, rad/s; `ok`: (nL, nR, nk) bool.
+    - `objective`: (nL, nR) ``J``, rad/s; `leakage`: (nL, nR), kg/s.
+    - `feasible`: (nL, nR) leakage within the limit and every onset found.
+    - `best_length`, `best_radius`, `best_objective`, `best_onset` (nk,),
+      `best_leakage`: the best feasible point (NaN when none is feasible).
+    - `evaluations`: onset-speed solves, ``nL * nR * nk``.
+    """
+
+    lengths: Array
+    radii: Array
+    onset: Array
+    ok: Array
+    objective: Array
+    leakage: Array
+    feasible: Array
+    best_length: Array
+    best_radius: Array
+    best_objective: Array
+    best_onset: Array
+    best_leakage: Array
+    evaluations: int
+
+
+@eqx.filter_jit
+def _grid(problem, L, R, batch_size):
+    def point(LR):
+        w, ok = _onsets(problem, LR[0], LR[1])
+        return w, ok, _objective(problem, w), _leakage(problem, LR[0], LR[1])
+
+    return jax.lax.map(point, jnp.stack([L, R], axis=1), batch_size=batch_size)
+
+
+def seal_grid(problem, n_length=8, n_radius=8, *, batch_size=None) -> SealGridResult:
+    """Evaluate `problem` on an ``n_length x n_radius`` grid spanning its bounds.
+
+    All points are solved at once (`jax.vmap`, or in vmapped chunks of
+    `batch_size` points through `jax.lax.map` to bound memory). Infeasible
+    points are evaluated too, for contour plots, but never chosen as best.
+
+    **Arguments:** `problem`: a `SealDesignProblem`; `n_length`, `n_radius`:
+    points per axis (>= 2); `batch_size`: points solved together (default all).
+
+    **Returns:** `SealGridResult`.
+
+    **Raises:** `ValueError` for fewer than 2 points on an axis or ``batch_size < 1``.
+    """
+    for name, n in (("n_length", n_length), ("n_radius", n_radius)):
+        if int(n) < 2:
+            raise ValueError(f"seal_grid: {name}={n!r} is invalid: use at least 2 points per axis")
+    if batch_size is not None and int(batch_size) < 1:
+        raise ValueError(f"seal_grid: batch_size={batch_size!r} is invalid: use >= 1 or None (all at once)")
+    Ls = jnp.linspace(*problem.length_bounds, int(n_length))
+    Rs = jnp.linspace(*problem.radius_bounds, int(n_radius))
+    LL, RR = (a.ravel() for a in jnp.meshgrid(Ls, Rs, indexing="ij"))
+    n = LL.shape[0]
+    w, ok, J, q = _grid(problem, LL, RR, n if batch_size is None else min(int(batch_size), n))
+    shape = (int(n_length), int(n_radius))
+    feasible = jnp.all(ok, axis=1) & (q <= problem.leakage_limit * (1 + LEAKAGE_RTOL))
+    i = jnp.argmax(jnp.where(feasible, J, -jnp.inf))
+    any_ok = jnp.any(feasible)
+    pick = lambda a: jnp.where(any_ok, a[i], jnp.nan)
+    return SealGridResult(
+        lengths=Ls, radii=Rs, onset=w.reshape(*shape, -1), ok=ok.reshape(*shape, -1),
+        objective=J.reshape(shape), leakage=q.reshape(shape), feasible=feasible.reshape(shape),
+        best_length=pick(LL), best_radius=pick(RR), best_objective=pick(J), best_onset=pick(w),
+        best_leakage=pick(q), evaluations=n * w.shape[1])
