@@ -164,14 +164,16 @@ def test_pdim_matches_monolithic_two_seals():
 
 def test_pdim_matches_monolithic_turbopump():
     """The paper's 44-DOF turbopump with its Black-Childs impeller seal, 4 revolutions at
-    2000 rad/s, 50x the paper's unbalance so that the seal eccentricity reaches ~0.5."""
+    2000 rad/s, ~150x the paper's unbalance (0.01 mm of the calibrated impeller's mass)
+    so that the seal eccentricity reaches ~0.5."""
     rotor = rj.examples.turbopump(seal=True)
     node, dt = rotor.seal_elements[0].n, 2 * np.pi / 2000.0 / 256
-    args = (rotor, 2000.0, 1024 * dt, dt, [Unbalance(node, 50 * 1.5e-5)])
+    args = (rotor, 2000.0, 1024 * dt, dt, [Unbalance(node, 1.0e-3)])
     pdim = time_response(*args, save_every=32, **NEWTON)
     mono = time_response(*args, save_every=32, solver=MonolithicNewmark(), **NEWTON)
     e = np.hypot(*pdim.q[:, translation_dofs(node)].T) / rotor.seal_elements[0].clearance
-    assert e.max() > 0.4
+    assert 0.4 < e.max() < 0.9
+    assert bool(pdim.success) and bool(mono.success)
     assert _rel(pdim.q, mono.q) <= PDIM_VS_MONOLITHIC_RTOL
 
 
