@@ -65,7 +65,7 @@ from rotorjax._assembly import assemble
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "rotorjax" / "data"
-PAPER = json.loads((DATA / "paper_tables.json").read_text())
+PAPER = ex.paper_tables()
 T3 = PAPER["table3"]
 KS = np.array([r["k"] for r in T3])
 W3 = np.array([[r["wc1"], r["wc2"], r["wc3"]] for r in T3])

@@ -119,11 +119,10 @@ def paper(out, quick=True, json_path=None):
 
     import rotorjax as rj
     from ._paper_figures import response_figures, seal_geometry_figure
-    from .cli import paper_tables
 
     t0 = time.perf_counter()
     out.mkdir(parents=True, exist_ok=True)
-    tables = paper_tables()
+    tables = rj.examples.paper_tables()
     settings = rj.ShootingSettings(steps_per_period=32 if quick else 128)
     _progress("Table 3 (15 stiffnesses, vmapped critical speeds)")
     ks, w3, t3_rows = table3(rj, jax, tables)

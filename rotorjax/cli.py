@@ -16,13 +16,6 @@ def _progress(msg):
     print(f"[rotorjax] {msg}", file=sys.stderr, flush=True)
 
 
-def paper_tables():
-    """The paper's transcribed tables (shipped with the package)."""
-    from .examples import paper_tables as tables
-
-    return tables()
-
-
 def analyse(k, out, num_modes=8):
     import jax
     import numpy as np
@@ -58,7 +51,7 @@ def analyse(k, out, num_modes=8):
                          title="Turbopump forward modes")
 
     _progress("critical-speed map over the turbine-end stiffness (vmapped)")
-    table3 = paper_tables()["table3"]
+    table3 = rj.examples.paper_tables()["table3"]
     ks = np.array([row["k"] for row in table3])
     crit_k = jax.jit(jax.vmap(lambda kk: rj.critical_speeds(rj.examples.turbopump(kk), 3).speed))
     w = np.asarray(crit_k(ks))

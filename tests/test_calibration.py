@@ -12,15 +12,13 @@ nonlinear dynamic characteristics and stability of a turbopump rotor system"
 - Table 2, "internal damping" row at k = 6.5e7 N/m: linear onset speed of
   instability w_s = 3666.1 rad/s (no seal).
 
-The paper values are read from ``rotorjax/data/paper_tables.json`` (a copy of
+The paper values are `examples.paper_tables()` (``rotorjax/data/paper_tables.json``, a copy of
 ``../shared/paper/tables.json``). The model is ``rotorjax/data/turbopump.json``
 as written by ``benchmarks/calibrate_turbopump.py``, which fits the geometry to
 Table 3 and the internal-damping level to w_s; these tests pin that the shipped
 file reproduces them.
 """
 
-import json
-from importlib import resources
 
 import jax
 import jax.numpy as jnp
@@ -40,8 +38,7 @@ ONSET_RANGE = (1000.0, 20000.0)
 
 
 def _paper():
-    with resources.files("rotorjax").joinpath("data/paper_tables.json").open() as f:
-        return json.load(f)
+    return ex.paper_tables()
 
 
 @jax.jit
