@@ -13,6 +13,8 @@ DEGENERATE_RTOL = 1e-7
 # Speed (rad/s) at which the first guesses are read: small, but non-zero so that
 # gyroscopic splitting separates forward from backward whirl.
 GUESS_SPEED = 1.0
+# Largest Newton step, relative to the current speed.
+MAX_STEP = 0.2
 
 
 class CriticalSpeedResults(eqx.Module):
@@ -45,29 +47,32 @@ def forward_wd(rotor, speed, k, num_candidates, hysteretic="rotating_frame"):
 
 
 def _solve(rotor, num_modes, rtol, max_iter, hysteretic):
+    """Newton on ``g(w) = wd_k(w) - w`` for each mode, from the mode's frequency
+    at `GUESS_SPEED`. A step is limited to `MAX_STEP` of the current speed: far
+    from the root (a stiff gyroscopic mode whose frequency rises with spin) a
+    full step can jump past a crossing of two modes, where ``g`` of the sorted
+    k-th mode jumps, and Newton then cycles."""
     n_cand = min(2 * num_modes + 6, rotor.ndof)
     ks = jnp.arange(num_modes)
-    g = lambda w, k: forward_wd(rotor, w, k, n_cand, hysteretic) - w
 
-    def newton(w):
-        def one(wk, k):
-            val, slope = jax.jvp(lambda s: g(s, k), (wk,), (jnp.ones_like(wk),))
-            return wk - val / slope, jnp.abs(val) / wk
+    def g_and_slope(w):
+        one = lambda wk, k: jax.jvp(lambda s: forward_wd(rotor, s, k, n_cand, hysteretic) - s,
+                                    (wk,), (jnp.ones_like(wk),))
         return jax.vmap(one)(w, ks)
 
     def cond(state):
-        _, err, it = state
-        return (it < max_iter) & jnp.any(err > rtol)
+        w, val, _, it = state
+        return (it < max_iter) & jnp.any(jnp.abs(val) / w > rtol)
 
     def body(state):
-        w, _, it = state
-        w_new, _ = newton(w)
-        _, err = newton(w_new)
-        return w_new, err, it + 1
+        w, val, slope, it = state
+        w = w + jnp.clip(-val / slope, -MAX_STEP * w, MAX_STEP * w)
+        val, slope = g_and_slope(w)
+        return w, val, slope, it + 1
 
     w0 = jax.vmap(lambda k: forward_wd(rotor, GUESS_SPEED, k, n_cand, hysteretic))(ks)
-    w, err, _ = jax.lax.while_loop(cond, body, (w0, jnp.full(num_modes, jnp.inf), 0))
-    return w, err
+    w, val, _, _ = jax.lax.while_loop(cond, body, (w0, *g_and_slope(w0), 0))
+    return w, jnp.abs(val) / w
 
 
 def critical_speeds(rotor, num_modes=3, rtol=1e-10, max_iter=50, hysteretic="rotating_frame"):
