@@ -58,7 +58,6 @@ import jax.numpy as jnp
 import numpy as np
 
 import rotorjax as rj
-from rotorjax import BearingElement, BlackChildsSeal, DiskElement, Material, Rotor, ShaftElement
 from rotorjax import examples as ex
 from rotorjax._analysis.critical_speeds import forward_wd
 from rotorjax._assembly import assemble
@@ -146,23 +145,16 @@ def model_data(u):
                 dP=v["dP"], z=v["z"])
 
 
+def geometry(d, eta_v_factor=1.0):
+    """`model_data` in the format of ``rotorjax/data/turbopump.json`` (the
+    `geometry` argument of `rotorjax.examples.turbopump`)."""
+    return dict(lengths=d["lengths"], diameters=d["diameters"], impeller=d["impeller"], turbine=d["turbine"],
+                material=d["material"], eta_v_factor=eta_v_factor, seal=dict(dP=d["dP"], z=d["z"]))
+
+
 def build(d, k, seal, eta_v_factor=1.0):
-    """The rotor of `rotorjax.examples.turbopump(k, seal)` for the data `d`
-    (same elements, nodes, damping and design-factor interpolation)."""
-    mat = Material(**d["material"])
-    fi = ex._design_factor(k, ex.INTERNAL_DAMPING_FACTOR)
-    fe = ex._design_factor(k, ex.EXTERNAL_DAMPING_FACTOR)
-    eta_v = 1700.0 * eta_v_factor
-    shaft = [ShaftElement(L, 0.0, D, mat, eta_v=eta_v * fi, eta_h=ex.TURBOPUMP_ETA_H * fi)
-             for L, D in zip(d["lengths"], d["diameters"])]
-    disks = [DiskElement(3, **d["impeller"]), DiskElement(9, **d["turbine"])]
-    bearings = [BearingElement(4, kxx=ex.TURBOPUMP_PUMP_BEARING, cxx=0.0),
-                BearingElement(7, kxx=jnp.asarray(k, dtype=float), cxx=0.0)]
-    dampers = [BearingElement(n, kxx=0.0, cxx=c * fe) for n, c in ex.TURBOPUMP_DAMPERS.items()]
-    seals = [BlackChildsSeal(ex.SEAL_NODE, ex.SEAL_LENGTH, ex.SEAL_RADIUS, ex.SEAL_CLEARANCE, d["dP"],
-                             ex.SEAL_RHO, ex.SEAL_NU, z=d["z"], tau0=ex.SEAL_TAU0, b=ex.SEAL_B,
-                             n_exp=ex.SEAL_N)] if seal else []
-    return Rotor(shaft, disks, bearings + dampers, seals)
+    """`rotorjax.examples.turbopump(k, seal)` for the data `d`."""
+    return ex.turbopump(k, seal=seal, geometry=geometry(d, eta_v_factor))
 
 
 # ---- surrogate: undamped forward synchronous critical speeds ----------------------
@@ -531,10 +523,9 @@ def main():
     print(f"max |rel| {rel.max():.2e}, mean |rel| {rel.mean():.2e} (per mode max {rel.max(0)})"
           + ("" if conv.all() else "; * = rotorjax.critical_speeds reports not converged"))
     if not conv.all():
-        print("WARNING: rotorjax.critical_speeds did not converge for the entries marked *: its Newton "
-              "iteration starts from the forward frequencies at 1 rad/s without step control and can "
-              "fall into a 2-cycle for strongly gyroscopic modes; this fit's own solver (critical_from, "
-              "warm-started) has the values above in the stage-5 line. Try another --seed or weight.")
+        print("WARNING: rotorjax.critical_speeds did not converge for the entries marked *; this fit's own "
+              "solver (critical_from, warm-started) has the values above in the stage-5 line. Try another "
+              "--seed or weight.")
     print(f"seal shift of w_c1: {shift[1]:+.2f} rad/s at 6.5e7 (paper +1.3), {shift[0]:+.2f} at 1.5e7 (paper +10.4)")
     b2 = np.asarray(speeds[1])
     for i, k in enumerate(K2):

@@ -118,7 +118,7 @@ SEAL_Z = _GEOMETRY.get("seal", {}).get("z", 0.1)
 UNBALANCE_ECCENTRICITY = 0.01e-3  # m, the pump-end (impeller) disk
 
 
-def turbopump_seal(seal_length=SEAL_LENGTH, seal_radius=SEAL_RADIUS, dP=SEAL_DP):
+def turbopump_seal(seal_length=SEAL_LENGTH, seal_radius=SEAL_RADIUS, dP=SEAL_DP, z=SEAL_Z):
     """The paper's impeller seal at node 3: Muszynska law with Black-Childs
     coefficients at the analysis speed; the clearance scales with the radius
     (constant clearance/radius ratio, as in the paper's Fig. 12 study)."""
@@ -126,17 +126,20 @@ def turbopump_seal(seal_length=SEAL_LENGTH, seal_radius=SEAL_RADIUS, dP=SEAL_DP)
 
     c = SEAL_CLEARANCE * seal_radius / SEAL_RADIUS
     return BlackChildsSeal(SEAL_NODE, seal_length, seal_radius, c, dP, SEAL_RHO, SEAL_NU,
-                           z=SEAL_Z, tau0=SEAL_TAU0, b=SEAL_B, n_exp=SEAL_N, tag="impeller seal")
+                           z=z, tau0=SEAL_TAU0, b=SEAL_B, n_exp=SEAL_N, tag="impeller seal")
 
 
-def turbopump_unbalance():
-    """The paper's unbalance: 0.01 mm mass eccentricity of the impeller disk."""
+def turbopump_unbalance(geometry=None):
+    """The paper's unbalance: 0.01 mm mass eccentricity of the impeller disk
+    (of `geometry`, as in `turbopump`)."""
     from ._elements.unbalance import Unbalance
 
-    return [Unbalance(3, TURBOPUMP_IMPELLER["m"] * UNBALANCE_ECCENTRICITY, 0.0)]
+    g = _GEOMETRY if geometry is None else geometry
+    return [Unbalance(3, g["impeller"]["m"] * UNBALANCE_ECCENTRICITY, 0.0)]
 
 
-def turbopump(k=6.5e7, seal=False, seal_length=SEAL_LENGTH, seal_radius=SEAL_RADIUS, dP=SEAL_DP):
+def turbopump(k=6.5e7, seal=False, seal_length=SEAL_LENGTH, seal_radius=SEAL_RADIUS, dP=None,
+              geometry=None):
     """The turbopump rotor of the paper at turbine-end support stiffness `k` (N/m).
 
     44 DOF (11 nodes); disks at nodes 3 (impeller) and 9 (turbine); bearings at
@@ -146,18 +149,33 @@ def turbopump(k=6.5e7, seal=False, seal_length=SEAL_LENGTH, seal_radius=SEAL_RAD
     With ``seal=True`` the impeller seal
     (`turbopump_seal`) acts at node 3. `k`, `seal_length`, `seal_radius` and
     `dP` may be traced (jit, grad, vmap).
+
+    `geometry`: the unpublished data, a dict in the format of the shipped
+    ``rotorjax/data/turbopump.json`` (``lengths``, ``diameters``, ``impeller``
+    and ``turbine`` {m, Id, Ip}, ``material`` {rho, E, G_s}, ``eta_v_factor``,
+    ``seal`` {dP, z}); None is the calibrated, shipped set. Its values may be
+    traced too (the calibration differentiates through them). `dP` (Pa)
+    overrides the geometry's seal pressure drop.
     """
     import jax.numpy as jnp
 
-    mat = Material(**TURBOPUMP_MATERIAL, name="turbopump shaft")
+    g = _GEOMETRY if geometry is None else geometry
+    lengths, diameters = g["lengths"], g["diameters"]
+    if len(lengths) != len(TURBOPUMP_LENGTHS) or len(diameters) != len(TURBOPUMP_DIAMETERS):
+        raise ValueError(f"turbopump: geometry has {len(lengths)} lengths and {len(diameters)} diameters; "
+                         f"the turbopump model has {len(TURBOPUMP_LENGTHS)} elements: give one of each per element")
+    mat = Material(**g.get("material", TURBOPUMP_MATERIAL), name="turbopump shaft")
+    eta_v = 1700.0 * g.get("eta_v_factor", 1.0)
+    seal_data = g.get("seal", {})
+    dP = seal_data.get("dP", SEAL_DP) if dP is None else dP
     fi = _design_factor(k, INTERNAL_DAMPING_FACTOR)
     fe = _design_factor(k, EXTERNAL_DAMPING_FACTOR)
-    shaft = [ShaftElement(L, 0.0, d, mat, eta_v=TURBOPUMP_ETA_V * fi, eta_h=TURBOPUMP_ETA_H * fi)
-             for L, d in zip(TURBOPUMP_LENGTHS, TURBOPUMP_DIAMETERS)]
-    disks = [DiskElement(3, **TURBOPUMP_IMPELLER, tag="impeller"),
-             DiskElement(9, **TURBOPUMP_TURBINE, tag="turbine")]
+    shaft = [ShaftElement(L, 0.0, d, mat, eta_v=eta_v * fi, eta_h=TURBOPUMP_ETA_H * fi)
+             for L, d in zip(lengths, diameters)]
+    disks = [DiskElement(3, **g["impeller"], tag="impeller"),
+             DiskElement(9, **g["turbine"], tag="turbine")]
     bearings = [BearingElement(4, kxx=TURBOPUMP_PUMP_BEARING, cxx=0.0, tag="pump bearing"),
                 BearingElement(7, kxx=jnp.asarray(k, dtype=float), cxx=0.0, tag="turbine bearing")]
     dampers = [BearingElement(n, kxx=0.0, cxx=c * fe, tag=f"damper {n}") for n, c in TURBOPUMP_DAMPERS.items()]
-    seals = [turbopump_seal(seal_length, seal_radius, dP)] if seal else []
+    seals = [turbopump_seal(seal_length, seal_radius, dP, seal_data.get("z", SEAL_Z))] if seal else []
     return Rotor(shaft, disks, bearings + dampers, seals)
