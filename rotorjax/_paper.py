@@ -11,6 +11,7 @@ import time
 import numpy as np
 
 TABLE2_KS = (6.5e7, 1.5e7)
+ONSET_RANGE = (500.0, 20000.0)  # rad/s, the linear thresholds' search range
 
 
 def _progress(msg):
@@ -21,32 +22,51 @@ def _err(a, b):
     return 100.0 * (a / b - 1.0)
 
 
+# Critical speeds without the hysteretic term: at a synchronous critical speed
+# the rotating-frame whirl, and so the hysteretic loss, is zero (the shaft's
+# deflection is frozen in the rotating frame); the rotating-frame sign of the
+# term flips exactly at the root, so keeping it only adds a jump there.
+CRITICAL_HYSTERETIC = "none"
+
+
+def _critical(rj, rotor, num_modes):
+    return rj.critical_speeds(rotor, num_modes, hysteretic=CRITICAL_HYSTERETIC)
+
+
 def table3(rj, jax, tables):
     ks = np.array([row["k"] for row in tables["table3"]])
-    fn = jax.jit(jax.vmap(lambda k: rj.critical_speeds(rj.examples.turbopump(k, seal=True), 3).speed))
-    w = np.asarray(fn(ks))
-    rows = [dict(k=float(k), wc1=float(a), wc2=float(b), wc3=float(c)) for k, (a, b, c) in zip(ks, w)]
+    fn = jax.jit(jax.vmap(lambda k: _critical(rj, rj.examples.turbopump(k, seal=True), 3)))
+    res = fn(ks)
+    w, ok = np.asarray(res.speed), np.asarray(res.converged)
+    if not ok.all():
+        _progress(f"WARNING: critical speeds not converged at k = {ks[~ok.all(1)].tolist()} N/m")
+    rows = [dict(k=float(k), wc1=float(a), wc2=float(b), wc3=float(c), converged=bool(o.all()))
+            for k, (a, b, c), o in zip(ks, w, ok)]
     return ks, w, rows
 
 
+def _threshold(rj, k):
+    """Table 2's internal-damping case: the linear onset speed without the seal."""
+    return rj.stability_threshold(rj.examples.turbopump(k), ONSET_RANGE, throw=False)
+
+
 def table2(rj, jax, settings, quick):
+    """Table 2. The Floquet points are `_paper_figures.onset_point` calls, the
+    function Figs. 11 and 12 use, so one compiled `onset_speed` serves all three."""
+    from ._paper_figures import onset_point
+
     rows = []
-    unb = rj.examples.turbopump_unbalance()
     for k in TABLE2_KS:
-        r0 = rj.examples.turbopump(k)
-        c0 = rj.critical_speeds(r0, 2).speed
-        s0 = rj.stability_threshold(r0, (500.0, 20000.0), throw=False)
+        c0 = _critical(rj, rj.examples.turbopump(k), 2).speed
+        s0 = _threshold(rj, k)
         rows.append(dict(k=k, case="internal damping", wc1=float(c0[0]), wc2=float(c0[1]),
                          ws=float(s0.speed), Omega=float(s0.whirl_frequency), method="eigenvalues"))
-        r1 = rj.examples.turbopump(k, seal=True)
-        c1 = rj.critical_speeds(r1, 2).speed
-        lin = rj.stability_threshold(r1, (500.0, 20000.0), throw=False)
-        hi = 1.6 * float(lin.speed)
-        o = rj.onset_speed(r1, unb, (0.7 * float(lin.speed), hi), n_bracket=4, settings=settings,
-                           throw=False)
+        c1 = _critical(rj, rj.examples.turbopump(k, seal=True), 2).speed
+        o = onset_point(rj, k, rj.examples.SEAL_LENGTH, rj.examples.SEAL_RADIUS, settings)
         rows.append(dict(k=k, case="seal and internal damping", wc1=float(c1[0]), wc2=float(c1[1]),
-                         ws=float(o.speed), Omega=float(o.whirl_frequency), method="Floquet",
-                         ws_linearised_seal=float(lin.speed), status=int(o.status)))
+                         ws=o["ws"], Omega=o["whirl"], method="Floquet",
+                         ws_linearised_seal=o["ws_linearised_seal"], status=o["status"],
+                         message=o["message"]))
         _progress(f"Table 2 at k = {k:.2g} done")
     return rows
 
@@ -93,25 +113,31 @@ def figures(rj, jax, out, ks, w3, tables, quick):
     fig.savefig(out / "fig08_critical_speed_variation.png", dpi=120)
     for k, name in ((6.5e7, "fig09"), (1.5e7, "fig10")):
         r = rj.examples.turbopump(k, seal=True)
-        m = rj.modal(r, float(rj.critical_speeds(r, 1).speed[0]), num_modes=8)
+        m = rj.modal(r, float(_critical(rj, r, 1).speed[0]), num_modes=8)
         fwd = [j for j in range(8) if int(m.whirl[j]) == 1][:3]
         plotting.mode_shapes(r, m, modes=fwd, path=out / f"{name}_mode_shapes_k{k:.1e}.png",
                              title=f"Forward modes, k = {k:.2g} N/m")
     plt.close("all")
 
 
-def onset_sweep(rj, jax, settings, quick):
-    import jax.numpy as jnp
+def onset_sweep(rj, jax, settings, quick, t2):
+    """Fig. 11's points. Unbatched calls of the functions Table 2 and Fig. 12
+    already compiled (a vmapped sweep would compile anew, ~100 s on 2 cores,
+    against ~1 s per point to run); Table 2's two designs are reused."""
+    from ._paper_figures import onset_point
 
     # the paper's range of k; quick: the two designs, both ends and the middle
-    ks = jnp.asarray([0.5e7, 1.5e7, 4e7, 6.5e7, 7.5e7]) if quick else jnp.linspace(0.5e7, 7.5e7, 15)
-    unb = tuple(rj.examples.turbopump_unbalance())
-    lin = jax.jit(jax.vmap(lambda k: rj.stability_threshold(rj.examples.turbopump(k), (500.0, 20000.0),
-                                                            throw=False).speed))(ks)
-    seal = jax.jit(jax.vmap(lambda k: rj.onset_speed(rj.examples.turbopump(k, seal=True), unb,
-                                                     (2500.0, 16000.0), n_bracket=5,
-                                                     settings=settings, throw=False).speed))(ks)
-    return np.asarray(ks), np.asarray(lin), np.asarray(seal)
+    ks = [0.5e7, 1.5e7, 4e7, 6.5e7, 7.5e7] if quick else [float(k) for k in np.linspace(0.5e7, 7.5e7, 15)]
+    done = {(r["k"], r["case"]): r for r in t2}
+    lin, seal, status = [], [], []
+    for k in ks:
+        row = done.get((k, "internal damping"))
+        lin.append(row["ws"] if row else float(_threshold(rj, k).speed))
+        row = done.get((k, "seal and internal damping"))
+        o = row if row else onset_point(rj, k, rj.examples.SEAL_LENGTH, rj.examples.SEAL_RADIUS, settings)
+        seal.append(o["ws"] if o["status"] == 0 else np.nan)
+        status.append(o["status"])
+    return np.asarray(ks), np.asarray(lin), np.asarray(seal), status
 
 
 def paper(out, quick=True, json_path=None):
@@ -137,7 +163,7 @@ def paper(out, quick=True, json_path=None):
     _progress("figures 8-10")
     figures(rj, jax, out, ks, w3, tables, quick)
     _progress("figure 11: onset speed vs k with and without the seal")
-    kk, lin, seal = onset_sweep(rj, jax, settings, quick)
+    kk, lin, seal, status = onset_sweep(rj, jax, settings, quick, t2)
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot(kk, lin, "o-", label="internal damping (eigenvalues)")
@@ -150,8 +176,12 @@ def paper(out, quick=True, json_path=None):
     fig.tight_layout()
     fig.savefig(out / "fig11_onset_vs_k.png", dpi=120)
     result = dict(table2=t2, table3=t3_rows, figs2_7=responses, fig12=fig12,
-                  fig11=dict(k=kk.tolist(), ws_internal=lin.tolist(), ws_seal=seal.tolist()))
+                  fig11=dict(k=kk.tolist(), ws_internal=lin.tolist(),
+                            ws_seal=[None if not np.isfinite(v) else float(v) for v in seal],
+                            status_seal=status))
     if json_path is not None:
-        json_path.write_text(json.dumps(result, indent=1))
+        from ._paper_figures import _json_safe
+
+        json_path.write_text(json.dumps(_json_safe(result), indent=1))
     _progress(f"done in {time.perf_counter() - t0:.0f} s; figures in {out}/")
     return result

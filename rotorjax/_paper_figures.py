@@ -418,7 +418,7 @@ def response_figures(rj, out, quick, progress, ws):
 
 
 # --------------------------------------------------------------------- Fig. 12
-def _onset_point(rj, k, L, R, settings):
+def onset_point(rj, k, L, R, settings):
     """w_s (rad/s), whirl (rad/s), status and bracket of one seal geometry."""
     rotor = rj.examples.turbopump(k, seal=True, seal_length=L, seal_radius=R)
     unb = rj.examples.turbopump_unbalance()
@@ -456,8 +456,8 @@ def seal_geometry_figure(rj, out, quick, progress, settings):
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.6))
     for ax, k, tag, trend in zip(axes, KS, "ab", ("rises", "falls")):
         progress(f"Fig. 12({tag}): k = {k:.2g}, {len(radii)} radii x {len(lengths)} lengths")
-        grid = [[_onset_point(rj, k, L, R, settings) for L in lengths] for R in radii]
-        ref = _onset_point(rj, k, L0, R0, settings)
+        grid = [[onset_point(rj, k, L, R, settings) for L in lengths] for R in radii]
+        ref = onset_point(rj, k, L0, R0, settings)
         result["k"][f"{k:.1e}"] = dict(points=grid, table1=ref)
         _fig12_panel(ax, lengths, radii, grid, ref, L0, R0)
         ax.set_title(f"({tag}) k = {k:.2g} N/m (paper: ω_s {trend} with L and R)", fontsize=9)
