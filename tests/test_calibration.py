@@ -20,9 +20,13 @@ file reproduces them.
 """
 
 
+import json
+from pathlib import Path
+
 import jax
 import jax.numpy as jnp
 import numpy as np
+import pytest
 
 import rotorjax as rj
 from rotorjax import examples as ex
@@ -37,30 +41,76 @@ ONSET_RTOL = 1e-2
 ONSET_RANGE = (1000.0, 20000.0)
 
 
+# Refits of the calibration with the k = 1.5e7 prediction pinned, written by
+# benchmarks/identifiability.py (same parameters, bounds, prior and residuals).
+PINNED = {w: Path(__file__).parent / "data" / f"turbopump_pinned_{w}.json" for w in (7000, 7727, 9500)}
+# A pinned refit is written to 6 significant digits: its w_s(1.5e7) is the pin
+# to well within 0.1 %.
+PIN_RTOL = 1e-3
+
+
 def _paper():
     return ex.paper_tables()
 
 
+def _numeric(geometry):
+    """A geometry dict (turbopump.json format) without its text, as a jit argument."""
+    return {k: v for k, v in geometry.items() if k != "source"}
+
+
 @jax.jit
-def _table3_speeds(ks):
+def _table3_speeds(ks, geometry):
     # hysteretic="none": at a synchronous critical speed the whirl seen in the
     # rotating frame is zero, so the rotating-frame sign of the hysteretic term
     # flips exactly at the root and Newton cannot converge below that jump
     # (~1e-6 relative with the seal); dropping the term takes the midpoint.
     def one(k):
-        res = rj.critical_speeds(ex.turbopump(k, seal=True), num_modes=3, hysteretic="none")
+        res = rj.critical_speeds(ex.turbopump(k, seal=True, geometry=geometry), num_modes=3, hysteretic="none")
         return res.speed, res.converged
 
     return jax.vmap(one)(ks)
 
 
-def test_table3_critical_speeds_with_seal():
+def _assert_table3(geometry):
     rows = _paper()["table3"]
     ks = jnp.asarray([r["k"] for r in rows])
     expected = np.array([[r["wc1"], r["wc2"], r["wc3"]] for r in rows])
-    speed, converged = _table3_speeds(ks)
+    speed, converged = _table3_speeds(ks, _numeric(geometry))
     assert np.all(np.asarray(converged)), np.argwhere(~np.asarray(converged))
     np.testing.assert_allclose(np.asarray(speed), expected, rtol=TABLE3_RTOL)
+
+
+def test_table3_critical_speeds_with_seal():
+    _assert_table3(ex._GEOMETRY)
+
+
+def test_design2_prediction_not_identified():
+    """The k = 1.5e7 onset speed is not determined by the data the paper gives.
+
+    Refits of the calibration with w_s(1.5e7) pinned to 7000, 7727 (the
+    paper's value) and 9500 rad/s (benchmarks/identifiability.py) reproduce
+    Table 3 within the same 0.1 % and Table 2's w_s(6.5e7) = 3666.1 rad/s
+    within 1 %, as the shipped model does. So geometries the published data
+    cannot tell apart predict w_s(1.5e7) anywhere over at least 7000-9500
+    rad/s (-9 % to +23 % of the paper's 7727.4): far wider than a 3 %
+    prediction could be. Checked with the public API, independently of the
+    script's own solver."""
+    ws65 = next(r["ws"] for r in _paper()["table2"] if r["k"] == 6.5e7 and r["case"] == "internal damping")
+    for pin, path in PINNED.items():
+        geometry = json.loads(path.read_text())
+        _assert_table3(geometry)
+        w1 = rj.stability_threshold(ex.turbopump(6.5e7, geometry=geometry), ONSET_RANGE).speed
+        w2 = rj.stability_threshold(ex.turbopump(1.5e7, geometry=geometry), ONSET_RANGE).speed
+        np.testing.assert_allclose(float(w1), ws65, rtol=ONSET_RTOL)
+        np.testing.assert_allclose(float(w2), pin, rtol=PIN_RTOL)
+
+
+def test_turbopump_geometry_argument_is_the_shipped_default():
+    """`turbopump(geometry=...)` with the shipped data is the default model."""
+    a = rj.assemble(ex.turbopump(1.5e7, seal=True), 4000.0)
+    b = rj.assemble(ex.turbopump(1.5e7, seal=True, geometry=json.loads(json.dumps(ex._GEOMETRY))), 4000.0)
+    for x, y in zip(jax.tree_util.tree_leaves(a), jax.tree_util.tree_leaves(b)):
+        np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
 
 
 def test_onset_speed_internal_damping():
@@ -102,3 +152,9 @@ def test_design_damping_factor_is_smooth_and_exact_at_the_designs():
         # the slope scale is 1.5 / 5e7 = 3e-8 per N/m; 1e-3 of it absolute (the
         # one-sided differences over h = 1e3 N/m see the knee's curvature)
         np.testing.assert_allclose([left, right], [g, g], rtol=1e-3, atol=3e-11)
+
+
+def test_turbopump_geometry_with_wrong_element_count_is_refused():
+    g = dict(ex._GEOMETRY, lengths=ex._GEOMETRY["lengths"][:9])
+    with pytest.raises(ValueError, match="9 lengths"):
+        ex.turbopump(geometry=g)
