@@ -50,18 +50,19 @@ def _threshold(rj, k):
     return rj.stability_threshold(rj.examples.turbopump(k), ONSET_RANGE, throw=False)
 
 
-def table2(rj, jax, settings, quick):
-    """Table 2. The Floquet points are `_paper_figures.onset_point` calls, the
-    function Figs. 11 and 12 use, so one compiled `onset_speed` serves all three."""
-    from ._paper_figures import onset_point
+def table2(rj, jax, settings, quick, ks3, w3):
+    """Table 2. The Floquet points are `_paper_seal.onset_point` calls, the
+    function Figs. 11 and 12 use, so one compiled `onset_speed` serves all three;
+    the critical speeds with the seal are Table 3's (`ks3`, `w3`): the same model."""
+    from ._paper_seal import onset_point
 
     rows = []
     for k in TABLE2_KS:
+        c1 = w3[list(ks3).index(k)]
         c0 = _critical(rj, rj.examples.turbopump(k), 2).speed
         s0 = _threshold(rj, k)
         rows.append(dict(k=k, case="internal damping", wc1=float(c0[0]), wc2=float(c0[1]),
                          ws=float(s0.speed), Omega=float(s0.whirl_frequency), method="eigenvalues"))
-        c1 = _critical(rj, rj.examples.turbopump(k, seal=True), 2).speed
         o = onset_point(rj, k, rj.examples.SEAL_LENGTH, rj.examples.SEAL_RADIUS, settings)
         rows.append(dict(k=k, case="seal and internal damping", wc1=float(c1[0]), wc2=float(c1[1]),
                          ws=o["ws"], Omega=o["whirl"], method="Floquet",
@@ -111,9 +112,9 @@ def figures(rj, jax, out, ks, w3, tables, quick):
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(out / "fig08_critical_speed_variation.png", dpi=120)
-    for k, name in ((6.5e7, "fig09"), (1.5e7, "fig10")):
+    for k, name in ((6.5e7, "fig09"), (1.5e7, "fig10")):  # at w_c1, from Table 3
         r = rj.examples.turbopump(k, seal=True)
-        m = rj.modal(r, float(_critical(rj, r, 1).speed[0]), num_modes=8)
+        m = rj.modal(r, float(w3[list(ks).index(k), 0]), num_modes=8)
         fwd = [j for j in range(8) if int(m.whirl[j]) == 1][:3]
         plotting.mode_shapes(r, m, modes=fwd, path=out / f"{name}_mode_shapes_k{k:.1e}.png",
                              title=f"Forward modes, k = {k:.2g} N/m")
@@ -124,7 +125,7 @@ def onset_sweep(rj, jax, settings, quick, t2):
     """Fig. 11's points. Unbatched calls of the functions Table 2 and Fig. 12
     already compiled (a vmapped sweep would compile anew, ~100 s on 2 cores,
     against ~1 s per point to run); Table 2's two designs are reused."""
-    from ._paper_figures import onset_point
+    from ._paper_seal import onset_point
 
     # the paper's range of k; quick: the two designs, both ends and the middle
     ks = [0.5e7, 1.5e7, 4e7, 6.5e7, 7.5e7] if quick else [float(k) for k in np.linspace(0.5e7, 7.5e7, 15)]
@@ -144,7 +145,8 @@ def paper(out, quick=True, json_path=None):
     import jax
 
     import rotorjax as rj
-    from ._paper_figures import response_figures, seal_geometry_figure
+    from ._paper_figures import response_figures
+    from ._paper_seal import seal_geometry_figure
 
     t0 = time.perf_counter()
     out.mkdir(parents=True, exist_ok=True)
@@ -153,7 +155,7 @@ def paper(out, quick=True, json_path=None):
     _progress("Table 3 (15 stiffnesses, vmapped critical speeds)")
     ks, w3, t3_rows = table3(rj, jax, tables)
     _progress("Table 2 (eigenvalue and Floquet onset speeds)")
-    t2 = table2(rj, jax, settings, quick)
+    t2 = table2(rj, jax, settings, quick, ks, w3)
     print_tables(t2, t3_rows, tables)
     _progress("figure 12: onset speed vs seal length and radius (Floquet, both designs)")
     fig12 = seal_geometry_figure(rj, out, quick, _progress, settings)
@@ -168,6 +170,10 @@ def paper(out, quick=True, json_path=None):
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot(kk, lin, "o-", label="internal damping (eigenvalues)")
     ax.plot(kk, seal, "s-", label="seal + internal damping (Floquet)")
+    for r in tables["table2"]:  # the paper's two designs
+        internal = r["case"] == "internal damping"
+        ax.plot(r["k"], r["ws"], "x" if internal else "+", color="C0" if internal else "C1", ms=10, mew=2,
+                label=f"paper, {r['case']}" if r["k"] == TABLE2_KS[0] else None)
     ax.set_xlabel("k (N/m)")
     ax.set_ylabel("onset speed w_s (rad/s)")
     ax.grid(alpha=0.3)

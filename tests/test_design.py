@@ -20,7 +20,7 @@ import pytest
 from scipy.optimize import brentq
 
 import rotorjax as rj
-from rotorjax._design import _evaluate, _radius_top
+from rotorjax._design.problem import _evaluate, _radius_top
 
 # Both sides solve the same scalar equation to rounding (brentq to rtol 4 eps,
 # rotorjax's Newton to its fixed point); the residual's slope d log r / d log V
