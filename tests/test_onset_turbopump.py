@@ -36,9 +36,18 @@ def onset(p):
                           tol=1e-12, throw=False).speed
 
 
+def _with_value(p):
+    w = onset(p)
+    return w, w
+
+
+# w_s and its jacfwd gradient from one compiled function (the base points'
+# gradients and the finite-difference points' values in one vmapped call).
+value_and_gradient = jax.jit(jax.vmap(jax.jacfwd(_with_value, has_aux=True)))
+
+
 def test_onset_gradients_match_finite_differences():
     base = np.array([[0.021, 0.0453, 1.5e7], [0.021, 0.0453, 6.5e7]])
-    grads = np.asarray(jax.jit(jax.vmap(jax.jacfwd(onset)))(jnp.asarray(base)))
     points = []
     for p in base:
         for i in range(3):
@@ -46,7 +55,8 @@ def test_onset_gradients_match_finite_differences():
                 q = p.copy()
                 q[i] += sign * FD_STEP[i] * p[i]
                 points.append(q)
-    values = np.asarray(jax.jit(jax.vmap(onset))(jnp.asarray(np.array(points)))).reshape(2, 3, 2)
+    jac, values = value_and_gradient(jnp.asarray(np.concatenate([base, np.array(points)])))
+    grads, values = np.asarray(jac)[:2], np.asarray(values)[2:].reshape(2, 3, 2)
     fd = (values[..., 0] - values[..., 1]) / (2 * FD_STEP * base)
     assert np.all(np.isfinite(values))
     np.testing.assert_allclose(grads, fd, rtol=GRADIENT_RTOL)
