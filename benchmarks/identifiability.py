@@ -12,13 +12,13 @@ shipped one does, the data do not determine the prediction, and no calibration
 can predict it to better than the spread of the pinned values.
 
 Each refit is Levenberg-Marquardt on exact `jax.jacfwd` Jacobians (the
-calibration's full-model residual plus the pin), about 1 min per iteration
+calibration's full-model residual plus the pin), 16 iterations of about 10 s
 on 2 shared cores. The result is checked with the public API on
 `rotorjax.examples.turbopump(k, geometry=...)` and, with ``--write``, saved as
 ``tests/data/turbopump_pinned_<w>.json`` for
 `tests/test_calibration.py::test_design2_prediction_not_identified`.
 
-Run from the repository root (about 10 min per pinned value)::
+Run from the repository root (about 10 min for the three default pins)::
 
     .venv/bin/python benchmarks/identifiability.py --write
 """
