@@ -170,10 +170,16 @@ def paper(out, quick=True, json_path=None):
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot(kk, lin, "o-", label="internal damping (eigenvalues)")
     ax.plot(kk, seal, "s-", label="seal + internal damping (Floquet)")
-    for r in tables["table2"]:  # the paper's two designs
-        internal = r["case"] == "internal damping"
-        ax.plot(r["k"], r["ws"], "x" if internal else "+", color="C0" if internal else "C1", ms=10, mew=2,
-                label=f"paper, {r['case']}" if r["k"] == TABLE2_KS[0] else None)
+    styles = {"internal damping": ("x", "C0"), "seal and internal damping": ("+", "C1"), "test data": ("*", "k")}
+    labelled = set()
+    for r in tables["table2"]:  # the paper's two designs; its test data may be a bound ("> 3800")
+        ws, marker = r["ws"], styles[r["case"]][0]
+        if isinstance(ws, str):
+            ws, marker = float(ws.lstrip("> ")), "^"
+        key = (r["case"], marker)
+        label = None if key in labelled else f"paper, {r['case']}" + (" (a lower bound)" if marker == "^" else "")
+        labelled.add(key)
+        ax.plot(r["k"], ws, marker, color=styles[r["case"]][1], ms=10, mew=2, ls="none", label=label)
     ax.set_xlabel("k (N/m)")
     ax.set_ylabel("onset speed w_s (rad/s)")
     ax.grid(alpha=0.3)
