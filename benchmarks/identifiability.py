@@ -21,6 +21,7 @@ on 2 shared cores. The result is checked with the public API on
 Run from the repository root (about 10 min for the three default pins)::
 
     .venv/bin/python benchmarks/identifiability.py --write
+    .venv/bin/python benchmarks/identifiability.py --check   # the written refits only, ~1 min
 """
 
 import argparse
@@ -103,11 +104,13 @@ def pinned_fit(x, pin, iters, t0):
 
 
 def check(geometry):
-    """Table 3 max relative error, w_s at both designs: public API only."""
+    """Table 3 max relative error (NaN if a critical speed did not converge), w_s at
+    both designs: public API only."""
     ks = jnp.asarray([r["k"] for r in cal.T3])
     crit = jax.jit(jax.vmap(lambda k: rj.critical_speeds(ex.turbopump(k, seal=True, geometry=geometry), 3,
-                                                         hysteretic="none").speed))
-    w = np.asarray(crit(ks))
+                                                         hysteretic="none")))
+    res = crit(ks)
+    w = np.where(np.asarray(res.converged), np.asarray(res.speed), np.nan)  # not converged: reported as NaN
     ws = [float(rj.stability_threshold(ex.turbopump(k, geometry=geometry), (1000.0, 20000.0)).speed)
           for k in (6.5e7, 1.5e7)]
     return float(np.abs(w / cal.W3 - 1).max()), ws
@@ -119,12 +122,18 @@ def main():
                     help="pinned values of the k = 1.5e7 prediction, rad/s")
     ap.add_argument("--iters", type=int, default=16)
     ap.add_argument("--write", action="store_true", help="write tests/data/turbopump_pinned_<w>.json")
+    ap.add_argument("--check", action="store_true",
+                    help="no refits: check the written tests/data/turbopump_pinned_*.json")
     args = ap.parse_args()
     fix_density()
     t0 = time.time()
     x0 = shipped_x()
     rows = [("shipped", None, ex._GEOMETRY)]
-    for pin in args.pins:
+    if args.check:
+        for path in sorted(TEST_DATA.glob("turbopump_pinned_*.json")):
+            pin = float(path.stem.rsplit("_", 1)[1])
+            rows.append((f"pinned {pin:.0f}", pin, json.loads(path.read_text())))
+    for pin in [] if args.check else args.pins:
         print(f"refit with w_s(1.5e7) pinned to {pin} rad/s, from the shipped model", flush=True)
         x = pinned_fit(x0.copy(), pin, args.iters, t0)
         u, fac = cal.rounded_u(x[:-1]), float(f"{np.exp(x[-1]):.6g}")
