@@ -507,8 +507,7 @@ def main():
 
     # Check with the public API on the shipped model.
     importlib.reload(ex) if not args.no_write else None
-    # hysteretic="none": see critical_from (the rotating-frame sign flips at the root).
-    crit = jax.jit(jax.vmap(lambda k: rj.critical_speeds(ex.turbopump(k, seal=True), 3, hysteretic="none")))
+    crit = jax.jit(jax.vmap(lambda k: rj.critical_speeds(ex.turbopump(k, seal=True), 3)))
     res = crit(jnp.asarray(KS)) if not args.no_write else None
     w = np.asarray(res.speed) if res is not None else a
     conv = np.asarray(res.converged) if res is not None else np.ones_like(a, bool)

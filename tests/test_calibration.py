@@ -60,12 +60,8 @@ def _numeric(geometry):
 
 @jax.jit
 def _table3_speeds(ks, geometry):
-    # hysteretic="none": at a synchronous critical speed the whirl seen in the
-    # rotating frame is zero, so the rotating-frame sign of the hysteretic term
-    # flips exactly at the root and Newton cannot converge below that jump
-    # (~1e-6 relative with the seal); dropping the term takes the midpoint.
     def one(k):
-        res = rj.critical_speeds(ex.turbopump(k, seal=True, geometry=geometry), num_modes=3, hysteretic="none")
+        res = rj.critical_speeds(ex.turbopump(k, seal=True, geometry=geometry), num_modes=3)
         return res.speed, res.converged
 
     return jax.vmap(one)(ks)

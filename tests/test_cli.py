@@ -18,7 +18,7 @@ def test_paper_quick_writes_tables_and_figures(tmp_path):
         assert row["case"] in ("internal damping", "seal and internal damping")
     # The printed numbers are what the public functions give.
     row = data["table3"][12]
-    ref = rj.critical_speeds(rj.examples.turbopump(row["k"], seal=True), 3, hysteretic="none").speed
+    ref = rj.critical_speeds(rj.examples.turbopump(row["k"], seal=True), 3).speed
     np.testing.assert_allclose([row["wc1"], row["wc2"], row["wc3"]], np.asarray(ref), rtol=1e-9)
     names = {p.name for p in out.glob("*.png")}
     assert {"fig08_critical_speed_variation.png", "fig11_onset_vs_k.png"} <= names

@@ -75,7 +75,7 @@ def _solve(rotor, num_modes, rtol, max_iter, hysteretic):
     return w, jnp.abs(val) / w
 
 
-def critical_speeds(rotor, num_modes=3, rtol=1e-10, max_iter=50, hysteretic="rotating_frame"):
+def critical_speeds(rotor, num_modes=3, rtol=1e-10, max_iter=50, hysteretic="none"):
     """The first `num_modes` forward synchronous critical speeds of `rotor` (rad/s).
 
     A critical speed is a root of ``wd_k(w) = w``: the damped frequency of the
@@ -94,7 +94,11 @@ def critical_speeds(rotor, num_modes=3, rtol=1e-10, max_iter=50, hysteretic="rot
     - `num_modes`: number of forward critical speeds (static).
     - `rtol`: relative tolerance on ``|g(w)| / w``.
     - `max_iter`: Newton iteration cap.
-    - `hysteretic`: hysteretic-damping policy, as in `modal`.
+    - `hysteretic`: hysteretic-damping policy, as in `modal`. Default
+      ``"none"``: at a synchronous critical speed the shaft's deflection is
+      frozen in the rotating frame, so the hysteretic (rate-independent) loss
+      is zero; the ``"rotating_frame"`` policy reaches that limit only with a
+      sign flip exactly at the root, which Newton cannot converge across.
 
     **Returns:** `CriticalSpeedResults`.
     """
