@@ -61,16 +61,14 @@ def _turbopump_geometry():
 
 
 _GEOMETRY = _turbopump_geometry()
-TURBOPUMP_LENGTHS = tuple(_GEOMETRY["lengths"])
-TURBOPUMP_DIAMETERS = tuple(_GEOMETRY["diameters"])
-TURBOPUMP_IMPELLER = dict(_GEOMETRY["impeller"])
-TURBOPUMP_TURBINE = dict(_GEOMETRY["turbine"])
-TURBOPUMP_MATERIAL = dict(_GEOMETRY.get("material", dict(rho=7810.0, E=211e9, G_s=81.2e9)))
+TURBOPUMP_ELEMENTS = 10  # shaft elements (11 nodes, 44 DOF)
+TURBOPUMP_STEEL = dict(rho=7810.0, E=211e9, G_s=81.2e9)  # a geometry without "material"
 TURBOPUMP_PUMP_BEARING = 6.5e7
 TURBOPUMP_DAMPERS = {3: 47.64, 5: 60.05, 7: 67.18, 8: 68.20}
-# eta_v: the paper's 1700 N s/m^2 times a calibration factor for the unknown
-# distribution of internal damping (Table 2's w_s at k = 6.5e7 fixes it).
-TURBOPUMP_ETA_V = 1700.0 * _GEOMETRY.get("eta_v_factor", 1.0)
+# eta_v: the paper's 1700 N s/m^2 times the geometry's "eta_v_factor", a
+# calibration factor for the unknown distribution of internal damping (Table 2's
+# w_s at k = 6.5e7 fixes it).
+TURBOPUMP_ETA_V_PAPER = 1700.0
 TURBOPUMP_ETA_H = 1.5e-4
 # Design 2 (k = 1.5e7) relative to design 1 (k = 6.5e7), the paper's section 4:
 # external damping "2-3 times", internal damping "about 26 %".
@@ -161,11 +159,11 @@ def turbopump(k=6.5e7, seal=False, seal_length=SEAL_LENGTH, seal_radius=SEAL_RAD
 
     g = _GEOMETRY if geometry is None else geometry
     lengths, diameters = g["lengths"], g["diameters"]
-    if len(lengths) != len(TURBOPUMP_LENGTHS) or len(diameters) != len(TURBOPUMP_DIAMETERS):
+    if len(lengths) != TURBOPUMP_ELEMENTS or len(diameters) != TURBOPUMP_ELEMENTS:
         raise ValueError(f"turbopump: geometry has {len(lengths)} lengths and {len(diameters)} diameters; "
-                         f"the turbopump model has {len(TURBOPUMP_LENGTHS)} elements: give one of each per element")
-    mat = Material(**g.get("material", TURBOPUMP_MATERIAL), name="turbopump shaft")
-    eta_v = 1700.0 * g.get("eta_v_factor", 1.0)
+                         f"the turbopump model has {TURBOPUMP_ELEMENTS} elements: give one of each per element")
+    mat = Material(**g.get("material", TURBOPUMP_STEEL), name="turbopump shaft")
+    eta_v = TURBOPUMP_ETA_V_PAPER * g.get("eta_v_factor", 1.0)
     seal_data = g.get("seal", {})
     dP = seal_data.get("dP", SEAL_DP) if dP is None else dP
     fi = _design_factor(k, INTERNAL_DAMPING_FACTOR)
