@@ -10,8 +10,9 @@ import time
 
 import numpy as np
 
+from ._paper_seal import ONSET_RANGE, onset_point
+
 TABLE2_KS = (6.5e7, 1.5e7)
-ONSET_RANGE = (500.0, 20000.0)  # rad/s, the linear thresholds' search range
 
 
 def _progress(msg):
@@ -22,20 +23,9 @@ def _err(a, b):
     return 100.0 * (a / b - 1.0)
 
 
-# Critical speeds without the hysteretic term: at a synchronous critical speed
-# the rotating-frame whirl, and so the hysteretic loss, is zero (the shaft's
-# deflection is frozen in the rotating frame); the rotating-frame sign of the
-# term flips exactly at the root, so keeping it only adds a jump there.
-CRITICAL_HYSTERETIC = "none"
-
-
-def _critical(rj, rotor, num_modes):
-    return rj.critical_speeds(rotor, num_modes, hysteretic=CRITICAL_HYSTERETIC)
-
-
 def table3(rj, jax, tables):
     ks = np.array([row["k"] for row in tables["table3"]])
-    fn = jax.jit(jax.vmap(lambda k: _critical(rj, rj.examples.turbopump(k, seal=True), 3)))
+    fn = jax.jit(jax.vmap(lambda k: rj.critical_speeds(rj.examples.turbopump(k, seal=True), 3)))
     res = fn(ks)
     w, ok = np.asarray(res.speed), np.asarray(res.converged)
     if not ok.all():
@@ -54,12 +44,10 @@ def table2(rj, jax, settings, quick, ks3, w3):
     """Table 2. The Floquet points are `_paper_seal.onset_point` calls, the
     function Figs. 11 and 12 use, so one compiled `onset_speed` serves all three;
     the critical speeds with the seal are Table 3's (`ks3`, `w3`): the same model."""
-    from ._paper_seal import onset_point
-
     rows = []
     for k in TABLE2_KS:
         c1 = w3[list(ks3).index(k)]
-        c0 = _critical(rj, rj.examples.turbopump(k), 2).speed
+        c0 = rj.critical_speeds(rj.examples.turbopump(k), 2).speed
         s0 = _threshold(rj, k)
         rows.append(dict(k=k, case="internal damping", wc1=float(c0[0]), wc2=float(c0[1]),
                          ws=float(s0.speed), Omega=float(s0.whirl_frequency), method="eigenvalues"))
@@ -125,8 +113,6 @@ def onset_sweep(rj, jax, settings, quick, t2):
     """Fig. 11's points. Unbatched calls of the functions Table 2 and Fig. 12
     already compiled (a vmapped sweep would compile anew, ~100 s on 2 cores,
     against ~1 s per point to run); Table 2's two designs are reused."""
-    from ._paper_seal import onset_point
-
     # the paper's range of k; quick: the two designs, both ends and the middle
     ks = [0.5e7, 1.5e7, 4e7, 6.5e7, 7.5e7] if quick else [float(k) for k in np.linspace(0.5e7, 7.5e7, 15)]
     done = {(r["k"], r["case"]): r for r in t2}
@@ -139,6 +125,34 @@ def onset_sweep(rj, jax, settings, quick, t2):
         seal.append(o["ws"] if o["status"] == 0 else np.nan)
         status.append(o["status"])
     return np.asarray(ks), np.asarray(lin), np.asarray(seal), status
+
+
+def fig11(out, kk, lin, seal, tables):
+    """Fig. 11: w_s against k with and without the seal, with the paper's Table 2
+    points and test data (its "> 3800" drawn as a lower bound)."""
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.plot(kk, lin, "o-", label="internal damping (eigenvalues)")
+    ax.plot(kk, seal, "s-", label="seal + internal damping (Floquet)")
+    styles = {"internal damping": ("x", "C0"), "seal and internal damping": ("+", "C1"), "test data": ("*", "k")}
+    labelled = set()
+    for r in tables["table2"]:
+        ws, marker = r["ws"], styles[r["case"]][0]
+        if isinstance(ws, str):
+            ws, marker = float(ws.lstrip("> ")), "^"
+        key = (r["case"], marker)
+        label = None if key in labelled else f"paper, {r['case']}" + (" (a lower bound)" if marker == "^" else "")
+        labelled.add(key)
+        ax.plot(r["k"], ws, marker, color=styles[r["case"]][1], ms=10, mew=2, ls="none", label=label)
+    ax.set_xlabel("k (N/m)")
+    ax.set_ylabel("onset speed w_s (rad/s)")
+    ax.grid(alpha=0.3)
+    ax.set_title("Fig. 11: onset speed vs turbine-end support stiffness")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "fig11_onset_vs_k.png", dpi=120)
+    plt.close(fig)
 
 
 def paper(out, quick=True, json_path=None):
@@ -166,27 +180,7 @@ def paper(out, quick=True, json_path=None):
     figures(rj, jax, out, ks, w3, tables, quick)
     _progress("figure 11: onset speed vs k with and without the seal")
     kk, lin, seal, status = onset_sweep(rj, jax, settings, quick, t2)
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(6, 4))
-    ax.plot(kk, lin, "o-", label="internal damping (eigenvalues)")
-    ax.plot(kk, seal, "s-", label="seal + internal damping (Floquet)")
-    styles = {"internal damping": ("x", "C0"), "seal and internal damping": ("+", "C1"), "test data": ("*", "k")}
-    labelled = set()
-    for r in tables["table2"]:  # the paper's two designs; its test data may be a bound ("> 3800")
-        ws, marker = r["ws"], styles[r["case"]][0]
-        if isinstance(ws, str):
-            ws, marker = float(ws.lstrip("> ")), "^"
-        key = (r["case"], marker)
-        label = None if key in labelled else f"paper, {r['case']}" + (" (a lower bound)" if marker == "^" else "")
-        labelled.add(key)
-        ax.plot(r["k"], ws, marker, color=styles[r["case"]][1], ms=10, mew=2, ls="none", label=label)
-    ax.set_xlabel("k (N/m)")
-    ax.set_ylabel("onset speed w_s (rad/s)")
-    ax.grid(alpha=0.3)
-    ax.set_title("Fig. 11: onset speed vs turbine-end support stiffness")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out / "fig11_onset_vs_k.png", dpi=120)
+    fig11(out, kk, lin, seal, tables)
     result = dict(table2=t2, table3=t3_rows, figs2_7=responses, fig12=fig12,
                   fig11=dict(k=kk.tolist(), ws_internal=lin.tolist(),
                             ws_seal=[None if not np.isfinite(v) else float(v) for v in seal],

@@ -21,13 +21,14 @@ LENGTH_FACTORS = {True: np.linspace(0.5, 1.5, 4), False: np.linspace(0.5, 1.5, 7
 # Table 2's onset bracket around the linearised-seal threshold, and its grid size
 # (kept identical so that the compiled onset_speed is shared with Table 2).
 BRACKET, N_BRACKET, WIDE_BRACKET = (0.7, 1.6), 4, (2000.0, 16000.0)
+ONSET_RANGE = (500.0, 20000.0)  # rad/s, the linear thresholds' search range
 
 
 def onset_point(rj, k, L, R, settings):
     """w_s (rad/s), whirl (rad/s), status and bracket of one seal geometry."""
     rotor = rj.examples.turbopump(k, seal=True, seal_length=L, seal_radius=R)
     unb = rj.examples.turbopump_unbalance()
-    lin = float(rj.stability_threshold(rotor, (500.0, 20000.0), throw=False).speed)
+    lin = float(rj.stability_threshold(rotor, ONSET_RANGE, throw=False).speed)
     bracket = (BRACKET[0] * lin, BRACKET[1] * lin) if np.isfinite(lin) else WIDE_BRACKET
     o = rj.onset_speed(rotor, unb, bracket, n_bracket=N_BRACKET, settings=settings, throw=False)
     if int(o.status) != 0 and bracket != WIDE_BRACKET:  # one retry on the wide bracket
