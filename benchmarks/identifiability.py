@@ -103,13 +103,17 @@ def pinned_fit(x, pin, iters, t0):
     return x
 
 
+@jax.jit
+def _table3(ks, geometry):
+    """Table 3's critical speeds of `geometry` (numbers only: one compile for every geometry)."""
+    return jax.vmap(lambda k: rj.critical_speeds(ex.turbopump(k, seal=True, geometry=geometry), 3))(ks)
+
+
 def check(geometry):
     """Table 3 max relative error (NaN if a critical speed did not converge), w_s at
     both designs: public API only."""
-    ks = jnp.asarray([r["k"] for r in cal.T3])
-    crit = jax.jit(jax.vmap(lambda k: rj.critical_speeds(ex.turbopump(k, seal=True, geometry=geometry), 3,
-                                                         hysteretic="none")))
-    res = crit(ks)
+    geometry = {k: v for k, v in geometry.items() if k != "source"}
+    res = _table3(jnp.asarray([r["k"] for r in cal.T3]), geometry)
     w = np.where(np.asarray(res.converged), np.asarray(res.speed), np.nan)  # not converged: reported as NaN
     ws = [float(rj.stability_threshold(ex.turbopump(k, geometry=geometry), (1000.0, 20000.0)).speed)
           for k in (6.5e7, 1.5e7)]
