@@ -1,13 +1,25 @@
 """rotorjax: differentiable rotordynamics in JAX.
 
-Importing rotorjax turns on JAX's float64 mode (``jax_enable_x64``):
-rotordynamic eigenproblems and stiff time integration need double precision,
-and a silent float32 result would be wrong. This is the one global side effect.
+Importing rotorjax changes two JAX settings, both documented in the README:
+
+- float64 (``jax_enable_x64``): rotordynamic eigenproblems and stiff time
+  integration need double precision, and a silent float32 result would be wrong;
+- the persistent compilation cache (``$ROTORJAX_CACHE_DIR``, else
+  ``$XDG_CACHE_HOME/rotorjax``, else ``~/.cache/rotorjax``; ``off`` turns it
+  off), so that a new process does not compile the same analyses again.
 """
 
-import jax as _jax
+from ._cache import quiet_spurious_cache_errors as _quiet
+
+_quiet()  # before jaxlib loads (see _compile.py)
+
+import jax as _jax  # noqa: E402
 
 _jax.config.update("jax_enable_x64", True)
+
+from ._cache import enable_persistent_cache as _enable_persistent_cache  # noqa: E402
+
+_enable_persistent_cache()
 
 from . import examples as examples  # noqa: E402
 from ._analysis.campbell import CampbellResults as CampbellResults  # noqa: E402

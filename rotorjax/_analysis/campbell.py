@@ -5,7 +5,8 @@ import jax
 import jax.numpy as jnp
 from jax import Array
 
-from .modal import modal
+from .._compile import compiled
+from .modal import modal_core
 
 
 class CampbellResults(eqx.Module):
@@ -69,10 +70,15 @@ def campbell(rotor, speeds, num_modes=12, hysteretic="rotating_frame") -> Campbe
     veering modes keep their identity (`CampbellResults.tracked`).
 
     **Arguments:** `rotor`; `speeds` (n_speeds,) rad/s; `num_modes` (static);
-    `hysteretic` as in `modal`.
+    `hysteretic` as in `modal`. Compiled once per rotor structure, number of
+    speeds, `num_modes` and policy.
     """
-    speeds = jnp.asarray(speeds, dtype=float)
-    res = jax.vmap(lambda s: modal(rotor, s, num_modes, hysteretic))(speeds)
+    return _campbell_jit(rotor, jnp.asarray(speeds, dtype=float), num_modes, hysteretic)
+
+
+@compiled
+def _campbell_jit(rotor, speeds, num_modes, hysteretic):
+    res = jax.vmap(lambda s: modal_core(rotor, s, num_modes, hysteretic))(speeds)
     order, mac = _track(res.mode_shapes)
     return CampbellResults(speeds=speeds, wd=res.wd, wn=res.wn, log_dec=res.log_dec,
                            damping_ratio=res.damping_ratio, whirl=res.whirl, order=order, mac=mac)

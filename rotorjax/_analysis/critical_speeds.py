@@ -5,7 +5,8 @@ import jax
 import jax.numpy as jnp
 from jax import Array
 
-from .modal import modal
+from .._compile import compiled
+from .modal import modal_core
 
 # Two forward roots closer than this (relative) are one degenerate pair
 # (isotropic rotor without gyroscopic or circulatory splitting).
@@ -33,7 +34,7 @@ class CriticalSpeedResults(eqx.Module):
 
 def forward_wd(rotor, speed, k, num_candidates, hysteretic="rotating_frame"):
     """Damped frequency (rad/s) of the ``k``-th forward mode at `speed`."""
-    res = modal(rotor, speed, num_candidates, hysteretic)
+    res = modal_core(rotor, speed, num_candidates, hysteretic)
     wd0 = jax.lax.stop_gradient(res.wd)
     fwd = res.valid & (res.forward_fraction > 0.5)
     # Drop the second member of a degenerate pair (planar modes split 50/50).
@@ -100,8 +101,14 @@ def critical_speeds(rotor, num_modes=3, rtol=1e-10, max_iter=50, hysteretic="non
       is zero; the ``"rotating_frame"`` policy reaches that limit only with a
       sign flip exactly at the root, which Newton cannot converge across.
 
-    **Returns:** `CriticalSpeedResults`.
+    **Returns:** `CriticalSpeedResults`. Compiled once per rotor structure
+    and setting.
     """
+    return _critical_jit(rotor, num_modes, rtol, max_iter, hysteretic)
+
+
+@compiled
+def _critical_jit(rotor, num_modes, rtol, max_iter, hysteretic):
     w_star, err = _solve(jax.lax.stop_gradient(rotor), num_modes, rtol, max_iter, hysteretic)
     w_star = jax.lax.stop_gradient(w_star)
     n_cand = min(2 * num_modes + 6, rotor.ndof)

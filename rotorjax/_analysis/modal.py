@@ -9,6 +9,7 @@ from jax import Array
 
 from .._assembly import assemble
 from .._checks import concrete
+from .._compile import compiled
 from .._dofs import DOF_PER_NODE
 from .eigen import eig_right, eig_stopped, eigvals_differentiable, first_order, pencil_vectors
 
@@ -233,7 +234,15 @@ def modal(rotor, speed=0.0, num_modes=12, hysteretic="rotating_frame") -> ModalR
     - `hysteretic`: one of the policies above.
 
     **Returns:** a `ModalResults`.
+
+    Compiled once per rotor structure, `num_modes` and `hysteretic`; a new
+    speed or parameter value reuses the compiled program.
     """
+    return _modal_jit(rotor, speed, num_modes, hysteretic)
+
+
+def modal_core(rotor, speed, num_modes=12, hysteretic="rotating_frame") -> ModalResults:
+    """`modal` as a traceable function, for use inside other compiled analyses."""
     if hysteretic not in HYSTERETIC:
         raise ValueError(f"modal(hysteretic={hysteretic!r}) is invalid: use one of {HYSTERETIC}")
     sm = assemble(rotor, speed)
@@ -273,3 +282,6 @@ def _results(lam, valid, shapes, frac, whirl, speed):
         mode_shapes=shapes,
         valid=valid,
     )
+
+
+_modal_jit = compiled(modal_core)

@@ -5,7 +5,8 @@ import jax
 import jax.numpy as jnp
 from jax import Array
 
-from .modal import modal
+from .._compile import compiled
+from .modal import modal_core
 
 # A Newton correction larger than this (relative) after bisection to round-off
 # means the growth rate jumps through zero instead of crossing it smoothly.
@@ -45,7 +46,7 @@ class StabilityThresholdResults(eqx.Module):
 
 def growth_rate(rotor, speed, num_modes, hysteretic):
     """Largest real part of the valid eigenvalues, 1/s, and the index of that mode."""
-    res = modal(rotor, speed, num_modes, hysteretic)
+    res = modal_core(rotor, speed, num_modes, hysteretic)
     re = jnp.where(res.valid, res.evalues.real, -jnp.inf)
     j = jnp.argmax(jax.lax.stop_gradient(re))
     return re[j], res, j
@@ -107,7 +108,7 @@ def stability_threshold(rotor, speed_range, n_grid=64, num_modes=None, hystereti
     return res
 
 
-@eqx.filter_jit
+@compiled
 def _threshold_jit(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections):
     stopped = jax.lax.stop_gradient(rotor)
     a, b, status = _threshold(stopped, jax.lax.stop_gradient(lo), jax.lax.stop_gradient(hi),
@@ -118,7 +119,7 @@ def _threshold_jit(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections):
     _, res, j = growth_rate(stopped, jax.lax.stop_gradient(b), num_modes, hysteretic)
 
     def re_j(r, w):
-        return modal(r, w, num_modes, hysteretic).evalues.real[j]
+        return modal_core(r, w, num_modes, hysteretic).evalues.real[j]
 
     # Implicit function theorem: one Newton correction with a stopped slope. It
     # is applied only at a smooth crossing (the correction is round-off small);

@@ -6,6 +6,7 @@ import jax.numpy as jnp
 from jax import Array
 
 from .._assembly import assemble
+from .._compile import compiled
 from .._elements.unbalance import Unbalance, unbalance_amplitude
 
 
@@ -54,7 +55,11 @@ def unbalance_response(rotor, speeds, node=None, magnitude=None, phase=0.0, unba
         if u.node >= rotor.n_nodes:
             raise ValueError(f"Unbalance.node={u.node} is out of range: the rotor has nodes "
                              f"0..{rotor.n_nodes - 1}")
-    speeds = jnp.atleast_1d(jnp.asarray(speeds, dtype=float))
+    return _unbalance_jit(rotor, jnp.atleast_1d(jnp.asarray(speeds, dtype=float)), tuple(unbalance))
+
+
+def unbalance_response_core(rotor, speeds, unbalance) -> ForcedResponseResults:
+    """`unbalance_response` as a traceable function (`unbalance` a tuple of `Unbalance`)."""
 
     def one(w):
         sm = assemble(rotor, w)
@@ -62,3 +67,6 @@ def unbalance_response(rotor, speeds, node=None, magnitude=None, phase=0.0, unba
         return jnp.linalg.solve(Z, unbalance_amplitude(unbalance, rotor.ndof, w))
 
     return ForcedResponseResults(speeds=speeds, response=jax.vmap(one)(speeds))
+
+
+_unbalance_jit = compiled(unbalance_response_core)

@@ -46,6 +46,7 @@ import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
+from .._compile import compiled
 from .. import examples
 from .._analysis.stability import stability_threshold
 from .._elements.black_childs import black_childs_from_reynolds
@@ -250,7 +251,7 @@ def _minimum_length(problem, R):
     return s.clearance * (2 * s.dP / (s.rho * V**2) - 1 - s.z) / (2 * lam)
 
 
-@eqx.filter_jit
+@compiled
 def _radius_top(problem):
     """Largest feasible radius ``R_top``: ``L_min(R_top) = L_hi``, or ``R_hi``, m."""
     (_, l_hi), (r_lo, r_hi) = problem.length_bounds, problem.radius_bounds
@@ -294,7 +295,7 @@ def _objective(problem, onsets):
     return -tau * jax.nn.logsumexp(-(onsets - problem.operating_speed) / tau)
 
 
-@eqx.filter_jit
+@compiled
 def _evaluate(problem, r_top, s):
     """Objective, its gradient in `s`, and the design's data at the unit-square point `s`."""
 

@@ -11,6 +11,7 @@ import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
+from .._compile import compiled
 from .problem import LEAKAGE_RTOL, _evaluate, _leakage, _objective, _onsets, _radius_top, _unit
 
 # `optimise_seal` gives up (status max_steps) after this many optimiser updates
@@ -193,7 +194,7 @@ class SealGridResult(eqx.Module):
     evaluations: int
 
 
-@eqx.filter_jit
+@compiled
 def _grid(problem, L, R, batch_size):
     def point(LR):
         w, ok = _onsets(problem, LR[0], LR[1])

@@ -4,7 +4,8 @@ import equinox as eqx
 import jax.numpy as jnp
 from jax import Array
 
-from .._analysis.modal import modal
+from .._analysis.modal import modal_core
+from .._compile import compiled
 
 STABLE, FOLD, PERIOD_DOUBLING, NEIMARK_SACKER = 0, 1, 2, 3
 KIND_NAMES = {STABLE: "stable", FOLD: "fold (+1)", PERIOD_DOUBLING: "period doubling (-1)",
@@ -56,7 +57,16 @@ def whirl_frequency(mu, period, speed, modal_evalues):
 
 
 def floquet(periodic, rotor, num_modes=None, hysteretic="rotating_frame") -> FloquetResults:
-    """Classify the stability of `periodic` (a `PeriodicResponse` of `rotor`)."""
+    """Classify the stability of `periodic` (a `PeriodicResponse` of `rotor`).
+
+    `num_modes`: linear modes searched for the frequency branch (default all);
+    `hysteretic`: their policy, as in `modal`. Compiled once per structure.
+    """
+    return _floquet_jit(periodic, rotor, num_modes, hysteretic)
+
+
+@compiled
+def _floquet_jit(periodic, rotor, num_modes, hysteretic):
     mu = periodic.multipliers
     k = jnp.argmax(jnp.abs(mu))
     crit = mu[k]
@@ -64,7 +74,7 @@ def floquet(periodic, rotor, num_modes=None, hysteretic="rotating_frame") -> Flo
     real = jnp.abs(crit.imag) <= REAL_MULTIPLIER_RTOL * mod
     kind = jnp.where(real, jnp.where(crit.real > 0, FOLD, PERIOD_DOUBLING), NEIMARK_SACKER)
     num_modes = rotor.ndof if num_modes is None else num_modes
-    lam = modal(rotor, periodic.speed, num_modes, hysteretic).evalues
+    lam = modal_core(rotor, periodic.speed, num_modes, hysteretic).evalues
     freq, j = whirl_frequency(crit, periodic.period, periodic.speed, lam)
     return FloquetResults(critical=crit, modulus=mod, stable=mod < 1, kind=kind,
                           whirl_frequency=freq, mode=j)

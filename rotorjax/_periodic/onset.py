@@ -5,7 +5,8 @@ import jax
 import jax.numpy as jnp
 from jax import Array
 
-from .._analysis.modal import eig_differentiable, modal
+from .._compile import compiled
+from .._analysis.modal import eig_differentiable, modal_core
 from .._checks import concrete
 from .floquet import whirl_frequency
 from .shooting import SHOOTING_OK, ShootingSettings, solve_orbit
@@ -102,7 +103,7 @@ def _root(rotor, unbalance, a, b, ga, gb, settings, tol, max_iter):
     return w, converged, it
 
 
-@eqx.filter_jit
+@compiled
 def _onset(rotor, unbalance, lo, hi, n_bracket, settings, tol, max_iter):
     r0 = jax.lax.stop_gradient(rotor)
     grid = jnp.linspace(lo, hi, n_bracket)
@@ -122,7 +123,7 @@ def _onset(rotor, unbalance, lo, hi, n_bracket, settings, tol, max_iter):
     rho_p, mu, _ = max_multiplier(rotor, w, unbalance, settings)
     speed = w - (rho_p - 1.0) / jax.lax.stop_gradient(slope)
     period = 2 * jnp.pi / w
-    lam = modal(r0, w, rotor.ndof).evalues
+    lam = modal_core(r0, w, rotor.ndof).evalues
     freq, _ = whirl_frequency(jax.lax.stop_gradient(mu), period, w, lam)
     speed = jnp.where(status == ONSET_OK, speed, jnp.where(status == UNSTABLE_AT_START, lo, jnp.inf))
     return OnsetResults(speed=speed, whirl_frequency=freq, critical_multiplier=mu, status=status,

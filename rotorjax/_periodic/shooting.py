@@ -22,6 +22,7 @@ import jax
 import jax.numpy as jnp
 from jax import Array
 
+from .._compile import compiled
 from .._analysis.unbalance import unbalance_response
 from .._checks import concrete
 from .._integrate.newmark import initial_state
@@ -158,7 +159,7 @@ def sorted_multipliers(Phi):
     return mu[jnp.argsort(-jnp.abs(mu))]
 
 
-@eqx.filter_jit
+@compiled
 def _periodic(rotor, speed, unbalance, settings, x0):
     y, Phi, status, res, it, _ = solve_orbit(rotor, speed, unbalance, settings, x0)
     return PeriodicResponse(speed=speed, period=2 * jnp.pi / speed, x0=y, monodromy=Phi,

@@ -1,0 +1,102 @@
+"""The persistent compilation cache.
+
+JAX's persistent cache keeps compiled programs on disk between processes:
+``$ROTORJAX_CACHE_DIR``, else ``$XDG_CACHE_HOME/rotorjax``, else
+``~/.cache/rotorjax``; ``ROTORJAX_CACHE_DIR=off`` turns it off. Every compile is
+cached, however short (a rotorjax program is many small compiles). Entries live
+in a sub-directory per host CPU (its instruction-set flags) and JAX version, so
+a cache shared between machines (a cluster home directory) never hands one
+machine code compiled for another.
+
+XLA:CPU logs a spurious ERROR ("Target machine feature +prefer-no-scatter is not
+supported on the host machine") for every program loaded from the cache, even
+on the machine that compiled it: it counts two LLVM tuning preferences as
+instruction-set features (openxla/xla issue 44565; jax-ml/jax issue 38445). With
+the per-CPU sub-directory that message is never true here, so while the cache
+is on rotorjax sets ``TF_CPP_MIN_LOG_LEVEL=3`` (XLA's C++ log threshold: FATAL
+only) when it is imported before JAX and the variable is unset. XLA reads it
+once, when jaxlib loads, so after an earlier ``import jax`` the messages still
+show: import rotorjax first, or set the variable yourself.
+
+This module imports nothing from JAX at load time, so that it can run first.
+"""
+
+import hashlib
+import os
+import platform
+import sys
+import tempfile
+import warnings
+
+CACHE_ENV = "ROTORJAX_CACHE_DIR"
+CACHE_OFF = ("off", "0", "false", "none", "")
+
+
+def cache_directory():
+    """The persistent cache's directory from the environment, or None when turned off."""
+    value = os.environ.get(CACHE_ENV)
+    if value is not None:
+        return None if value.strip().lower() in CACHE_OFF else os.path.expanduser(value)
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return os.path.join(base, "rotorjax")
+
+
+def host_tag():
+    """A short fingerprint of this machine's CPU instruction-set flags and the JAX version."""
+    import jax
+
+    flags = ""
+    try:
+        with open("/proc/cpuinfo") as f:
+            flags = next((line for line in f if line.startswith(("flags", "Features"))), "")
+    except OSError:
+        pass
+    text = "|".join([platform.machine(), platform.processor(), " ".join(sorted(flags.split())),
+                     jax.__version__])
+    return f"{platform.machine()}-{hashlib.sha1(text.encode()).hexdigest()[:12]}"
+
+
+def quiet_spurious_cache_errors():
+    """Before jaxlib loads: hide XLA's spurious cache-load ERRORs (see the module docstring)."""
+    if "jaxlib" not in sys.modules and "TF_CPP_MIN_LOG_LEVEL" not in os.environ \
+            and cache_directory() is not None:
+        os.environ["TF_CPP_MIN_LOG_LEVEL"] = "3"
+
+
+def _writable(path):
+    try:
+        os.makedirs(path, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=path, prefix=".probe-"):
+            pass
+        return True
+    except OSError:
+        return False
+
+
+def enable_persistent_cache():
+    """Turn on JAX's persistent compilation cache in `cache_directory` (see the module docstring).
+
+    A directory the user has already given JAX (``jax_compilation_cache_dir``)
+    is left alone. An unwritable directory warns once and the cache stays off.
+    **Returns:** the directory in use, or None.
+    """
+    import jax
+
+    if jax.config.jax_compilation_cache_dir:
+        return jax.config.jax_compilation_cache_dir
+    path = cache_directory()
+    if path is None:
+        return None
+    if not _writable(path):
+        warnings.warn(f"rotorjax: the compilation cache directory {path!r} is not writable, so "
+                      f"compiled programs are not kept between processes; set {CACHE_ENV} to a "
+                      f"writable directory, or {CACHE_ENV}=off to silence this", RuntimeWarning,
+                      stacklevel=3)
+        return None
+    path = os.path.join(path, host_tag())
+    if not _writable(path):
+        return None
+    jax.config.update("jax_compilation_cache_dir", path)
+    jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
+    jax.config.update("jax_persistent_cache_min_entry_size_bytes", -1)
+    return path

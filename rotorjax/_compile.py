@@ -1,0 +1,49 @@
+"""Compilation at the public boundary.
+
+Every public analysis is a pure function compiled once per rotor *structure*
+(node count, element kinds, node indices) and static setting (``num_modes``, a
+policy string, a step count). `equinox.filter_jit` treats every non-array leaf
+as static, so a Python float would become part of the compiled program and a
+new speed or stiffness would compile again. `compiled` therefore promotes
+physical values (Python and NumPy floats and complex numbers, NumPy float
+arrays) to JAX arrays before the compiled core; integers, booleans and strings
+stay static. Inside a user's own `jax.jit`, `jax.vmap`, `jax.grad` or
+`jax.jacfwd` the inner compilation is inlined, so nothing changes there.
+"""
+
+import functools
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+def _promote_leaf(x):
+    if isinstance(x, (bool, np.bool_)):
+        return x
+    if isinstance(x, (float, complex, np.floating, np.complexfloating)):
+        return jnp.asarray(x)
+    if isinstance(x, np.ndarray) and x.dtype.kind in "fc":
+        return jnp.asarray(x)
+    return x
+
+
+def promote(tree):
+    """`tree` with its float and complex leaves (Python, NumPy) as JAX arrays."""
+    return jax.tree_util.tree_map(_promote_leaf, tree)
+
+
+def compiled(fn):
+    """`fn` compiled by `equinox.filter_jit`, its float arguments promoted to arrays first.
+
+    Use on the pure core of a public analysis (argument checks that need
+    concrete values, and ``throw``, stay outside in the public wrapper).
+    """
+    jitted = eqx.filter_jit(fn)
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        args, kwargs = promote((args, kwargs))
+        return jitted(*args, **kwargs)
+
+    return wrapper
