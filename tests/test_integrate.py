@@ -31,6 +31,8 @@ from rotorjax._integrate.pdim import pdim_step
 from rotorjax._integrate.time_response import (NEWTON_FAILED, SEAL_RUB, SUCCESSFUL, TimeResponse,
                                                integrate_period, integration_system, time_response)
 from rotorjax._post import amplitude_spectrum, orbit, peaks, poincare
+from rotorjax._tolerances import (NEWTON_ATOL_PER_CLEARANCE, NEWTON_MAX_ITER, NEWTON_RTOL,
+                                  seal_newton_tolerances)
 
 # ---- tolerances (each named once) ------------------------------------------
 # PDIM vs monolithic: the same equations solved to Newton rtol 1e-12; the
@@ -291,9 +293,13 @@ def test_newton_failure_reported(seal_rotor):
     assert "Newton failure" in resp.message() and "step 0" in resp.message()
 
 
-def test_seals_require_explicit_newton_tolerances(seal_rotor):
+def test_seal_newton_tolerances_default_to_the_policy(seal_rotor):
+    """Seals no longer need explicit Newton tolerances: the defaults scale with the clearance."""
+    assert seal_newton_tolerances(seal_rotor) == (NEWTON_RTOL, NEWTON_ATOL_PER_CLEARANCE * 2e-4,
+                                                  NEWTON_MAX_ITER)
+    assert seal_newton_tolerances(_rotor()) == (0.0, 0.0, 1)  # no seals: linear steps
     with pytest.raises(ValueError, match="newton_rtol"):
-        time_response(seal_rotor, SPEED, 0.01, 1e-4)
+        time_response(seal_rotor, SPEED, 0.01, 1e-4, newton_rtol=-1.0)
 
 
 # ---- transformations -------------------------------------------------------
@@ -365,7 +371,7 @@ def _synthetic(t, q, qdot):
                         fault_time=jnp.asarray(0.0), fault_node=z - 1,
                         fault_residual=jnp.asarray(0.0), fault_eccentricity=jnp.asarray(0.0),
                         newton_iterations=z, max_newton_iterations=z, dt=jnp.asarray(t[1] - t[0]),
-                        newton_max_iter=1)
+                        t_final=jnp.asarray(t[-1]), newton_max_iter=1)
 
 
 def _whirl(t, ndof=8, node=1):

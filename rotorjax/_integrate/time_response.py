@@ -21,12 +21,13 @@ import numpy as np
 from jax import Array
 
 from .._checks import concrete
+from .._tolerances import seal_newton_tolerances
 from .newmark import NewtonSettings, initial_state, linear_model
 from .pdim import PDIM
 
 SUCCESSFUL, SEAL_RUB, NEWTON_FAILED, NONFINITE = 0, 1, 2, 3
-# t_end must be n * dt to this relative tolerance (decimal inputs like 0.1 / 1e-4
-# are not exact in binary).
+# t_end within this relative tolerance of n * dt counts as exactly n steps (decimal
+# inputs like 0.1 / 1e-4 are not exact in binary); otherwise the count rounds up.
 STEP_COUNT_RTOL = 1e-9
 # Messages used when the failure is raised under jit/vmap, where the details
 # (time, node, residual) are traced; call with throw=False to read them.
@@ -58,6 +59,8 @@ class TimeResponse(eqx.Module):
     """A time response, saved every `save_every` steps (``n_saved = n_steps / save_every + 1``).
 
     - `t`: (n_saved,) times, s.
+    - `t_final`: the final time ``t[-1] = t0 + n_steps dt``, s; it may exceed
+      ``t0 + t_end`` by less than one save block (see `time_response`).
     - `q`, `qdot`: (n_saved, ndof) displacements (m, rad) and velocities.
     - `speed`: spin, rad/s.
     - `status`: int code, 0 (`SUCCESSFUL`), 1 (`SEAL_RUB`), 2 (`NEWTON_FAILED`),
@@ -88,6 +91,7 @@ class TimeResponse(eqx.Module):
     newton_iterations: Array
     max_newton_iterations: Array
     dt: Array
+    t_final: Array
     newton_max_iter: int = eqx.field(static=True)
 
     @property
@@ -214,13 +218,15 @@ def integrate_period(system, state, t0, n_steps: int, solver=PDIM()):
     return state, status
 
 
-def integration_system(rotor, speed, dt, unbalance=(), *, newton_rtol, newton_atol,
-                       newton_max_iter, solver=PDIM()):
+def integration_system(rotor, speed, dt, unbalance=(), *, newton_rtol=None, newton_atol=None,
+                       newton_max_iter=None, solver=PDIM()):
     """Build `solver`'s system (e.g. `PDIMSystem`) for `rotor` at `speed` (rad/s), step `dt` (s).
 
-    The Newton tolerances are as in `time_response`; pass them explicitly
-    (they are unused, but still required, when the rotor has no seals).
+    The Newton tolerances are as in `time_response`: None takes the policy of
+    `rotorjax._tolerances.seal_newton_tolerances`, a given value overrides it.
     """
+    newton_rtol, newton_atol, newton_max_iter = seal_newton_tolerances(
+        rotor, newton_rtol, newton_atol, newton_max_iter, prefix="newton_")
     model = linear_model(rotor, speed, unbalance)
     newton = NewtonSettings(rtol=jnp.asarray(newton_rtol, dtype=float),
                             atol=jnp.asarray(newton_atol, dtype=float),
@@ -241,44 +247,40 @@ def _build(solver, rotor, speed, dt, unbalance, q0, qdot0, t0, rtol, atol, max_i
 def _run(solver, system, state0, t0, n_blocks, block):
     _, st, (q, qdot) = integrate_saved(solver, system, state0, t0, n_blocks, block)
     dt = system.coeffs.dt
-    return TimeResponse(t=t0 + dt * block * jnp.arange(n_blocks + 1),
+    t = t0 + dt * block * jnp.arange(n_blocks + 1)
+    return TimeResponse(t=t,
                         q=jnp.concatenate([state0.q[None], q]),
                         qdot=jnp.concatenate([state0.qdot[None], qdot]), speed=system.model.speed,
                         status=st.code, fault_step=st.step, fault_time=st.time, fault_node=st.node,
                         fault_residual=st.residual, fault_eccentricity=st.eccentricity,
                         newton_iterations=st.iterations, max_newton_iterations=st.max_iterations,
-                        dt=dt, newton_max_iter=system.newton.max_iter)
+                        dt=dt, t_final=t[-1], newton_max_iter=system.newton.max_iter)
 
 
 def _step_counts(t_end, dt, save_every):
-    """``(n_blocks, block)`` from concrete `t_end`, `dt` (s) and `save_every`."""
+    """``(n_blocks, block)`` from concrete `t_end`, `dt` (s) and `save_every`.
+
+    ``n_steps = ceil(t_end / dt)`` (exactly ``t_end / dt`` when that is whole to
+    `STEP_COUNT_RTOL`), rounded up to a multiple of ``block = save_every``.
+    """
     t_end_c, dt_c = concrete(t_end), concrete(dt)
     if t_end_c is None or dt_c is None or np.ndim(t_end_c) or np.ndim(dt_c):
         raise ValueError("time_response: t_end and dt must be concrete scalars (they fix the "
                          "number of steps); vmap/jit over speeds or initial states instead")
-    if not dt_c > 0 or not t_end_c > 0:
+    t_end_c, dt_c = float(t_end_c), float(dt_c)
+    if not (0 < dt_c < np.inf and 0 < t_end_c < np.inf):
         raise ValueError(f"time_response: t_end={t_end_c} and dt={dt_c} are invalid: both must "
-                         "be > 0 (s)")
-    n_steps = int(round(float(t_end_c / dt_c)))
-    if abs(n_steps * dt_c - t_end_c) > STEP_COUNT_RTOL * t_end_c:
-        raise ValueError(f"time_response: t_end={t_end_c} s is not a whole number of steps "
-                         f"dt={dt_c} s; use t_end = n * dt")
-    if int(save_every) != save_every or save_every < 1 or n_steps % save_every:
-        raise ValueError(f"time_response: save_every={save_every} is invalid: it must be a "
-                         f"positive integer dividing the number of steps {n_steps}")
-    return n_steps // int(save_every), int(save_every)
-
-
-def _newton_arguments(rotor, rtol, atol, max_iter):
-    if not rotor.seal_elements:
-        return (0.0 if rtol is None else rtol, 0.0 if atol is None else atol,
-                1 if max_iter is None else max_iter)  # unused: the steps are linear
-    if rtol is None or atol is None or max_iter is None:
-        raise ValueError("time_response: the rotor has seals, so give newton_rtol, newton_atol "
-                         "(m) and newton_max_iter explicitly, e.g. 1e-10, 1e-15, 20")
-    if int(max_iter) != max_iter or max_iter < 1:
-        raise ValueError(f"time_response: newton_max_iter={max_iter!r} must be an integer >= 1")
-    return rtol, atol, int(max_iter)
+                         "be finite and > 0 (s)")
+    if (isinstance(save_every, bool) or not isinstance(save_every, (int, np.integer, float, np.floating))
+            or not np.isfinite(save_every) or int(save_every) != save_every or save_every < 1):
+        raise ValueError(f"time_response: save_every={save_every!r} is invalid: it must be a "
+                         "positive integer (save every this many steps)")
+    ratio = t_end_c / dt_c
+    n_steps = round(ratio)
+    if abs(n_steps * dt_c - t_end_c) > STEP_COUNT_RTOL * t_end_c:  # not whole: round up
+        n_steps = int(np.ceil(ratio))
+    block = int(save_every)
+    return max(-(-n_steps // block), 1), block
 
 
 def _initial_conditions(rotor, x0):
@@ -320,13 +322,21 @@ def time_response(rotor, speed, t_end, dt, unbalance=(), x0=None, *, save_every=
 
     - `rotor`: a `Rotor`; its `seal_elements` give the nonlinear forces.
     - `speed`: spin, rad/s (may be traced, e.g. under `jax.vmap`).
-    - `t_end`: duration, s; `dt`: time step, s (concrete; ``t_end = n dt``).
+    - `t_end`: duration, s; `dt`: time step, s (both concrete). The run takes
+      ``n_steps = ceil(t_end / dt)`` steps (exactly ``t_end / dt`` when that
+      is whole to a relative 1e-9), rounded up to a multiple of `save_every`;
+      it ends at ``TimeResponse.t_final = t0 + n_steps dt``, which may exceed
+      ``t0 + t_end`` by less than one save block (``save_every dt``).
     - `unbalance`: sequence of `Unbalance`.
     - `x0`: ``(q0, qdot0)``, each (ndof,), m and m/s (rad, rad/s); default rest.
-    - `save_every`: save every this many steps (must divide the step count).
+    - `save_every`: save every this many steps (a positive integer).
     - `t0`: initial time, s (sets the unbalance phase).
     - `newton_rtol`, `newton_atol` (m), `newton_max_iter`: the seal Newton
-      stops when ``max|dq2| <= atol + rtol max|q2|``; required with seals.
+      stops when ``max|dq2| <= atol + rtol max|q2|`` within `newton_max_iter`
+      iterations. None (default) takes the policy of
+      `rotorjax._tolerances.seal_newton_tolerances`: ``rtol = 1e-12``,
+      ``atol = 1e-12 x`` the smallest seal clearance, 30 iterations; a given
+      value overrides its default.
     - `solver`: `PDIM()` (default) or `MonolithicNewmark()` (Newton on all DOFs;
       the reference).
     - `throw`: raise when the run fails. Outside jit/vmap that is a
@@ -340,7 +350,8 @@ def time_response(rotor, speed, t_end, dt, unbalance=(), x0=None, *, save_every=
     for a seal rub (eccentricity >= 1), a Newton failure or a non-finite state.
     """
     n_blocks, block = _step_counts(t_end, dt, save_every)
-    rtol, atol, max_iter = _newton_arguments(rotor, newton_rtol, newton_atol, newton_max_iter)
+    rtol, atol, max_iter = seal_newton_tolerances(rotor, newton_rtol, newton_atol, newton_max_iter,
+                                                  prefix="newton_")
     q0, qdot0 = _initial_conditions(rotor, x0)
     f = partial(jnp.asarray, dtype=float)  # arrays, so new values do not recompile
     system, state0 = _build(solver, rotor, f(speed), f(dt), tuple(unbalance), q0, qdot0, f(t0),
