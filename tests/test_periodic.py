@@ -192,3 +192,42 @@ def test_bad_arguments():
         rj.onset_speed(rotor, UNBALANCE, (500.0, 100.0))
     with pytest.raises(ValueError, match="speed"):
         rj.periodic_response(rotor, -1.0, UNBALANCE)
+
+
+# The tangent scan (`monodromy_map`) and jax.jacfwd of the period map differentiate the
+# same discrete map, one by hand and one automatically: round-off only.
+TANGENT_RTOL = 1e-10
+
+
+def test_tangent_scan_monodromy_equals_jacfwd_with_a_seal():
+    """With a nonlinear seal the step's tangent includes the seal Newton's implicit
+    derivative; compare it with automatic forward differentiation of the period map,
+    and with central differences, at an orbit where the seal eccentricity is large."""
+    from rotorjax._periodic.shooting import monodromy_map
+
+    seal = rj.MuszynskaSeal(3, K0=2e5, D0=300.0, mf=0.2, tau0=0.45, b=0.5, n_exp=2.0, clearance=5e-5)
+    base = jeffcott_like()
+    rotor = rj.Rotor(base.shaft_elements, base.disk_elements, base.bearing_elements, [seal])
+    settings = rj.ShootingSettings(steps_per_period=32)
+    unbalance = (rj.Unbalance(3, 8e-5, 0.0),)
+    speed = jnp.asarray(500.0)
+    orbit = rj.periodic_response(rotor, 500.0, unbalance, settings=settings)
+    ecc = np.hypot(orbit.x0[12], orbit.x0[13]) / 5e-5
+    assert ecc > 0.1, ecc  # the seal force is far from linear there
+    F = jax.jit(lambda y: monodromy_map(rotor, speed, unbalance, settings)(y))
+    P = jax.jit(lambda y: period_map(rotor, speed, unbalance, settings)(y)[0])
+    yT, Phi, code = F(orbit.x0)
+    assert int(code) == 0
+    np.testing.assert_allclose(np.asarray(yT), np.asarray(P(orbit.x0)), rtol=0,
+                               atol=1e-10 * float(jnp.max(jnp.abs(yT))))
+    auto = jax.jit(jax.jacfwd(lambda y: period_map(rotor, speed, unbalance, settings)(y)[0]))(orbit.x0)
+    scale = float(jnp.max(jnp.abs(auto)))
+    np.testing.assert_allclose(np.asarray(Phi), np.asarray(auto), rtol=0, atol=TANGENT_RTOL * scale)
+    np.testing.assert_allclose(np.asarray(orbit.monodromy), np.asarray(Phi), rtol=0, atol=1e-8 * scale)
+    # Central differences of the nonlinear map: truncation O(h^2), h = 1e-4 of the state's size.
+    y = np.asarray(orbit.x0)
+    for i in (12, 13, 40):
+        h = 1e-4 * max(abs(y[i]), np.abs(y[:28] if i < 28 else y[28:]).max())
+        e = jnp.zeros_like(orbit.x0).at[i].set(h)
+        col = (P(orbit.x0 + e) - P(orbit.x0 - e)) / (2 * h)
+        np.testing.assert_allclose(np.asarray(col), np.asarray(Phi[:, i]), rtol=0, atol=1e-5 * scale)

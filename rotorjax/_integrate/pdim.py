@@ -34,7 +34,7 @@ from jax import Array
 
 from .newmark import (LinearModel, NewmarkCoefficients, NewmarkState, NewtonSettings, StepInfo,
                       advance, effective_stiffness, history_operator, kinematics, newton_solve,
-                      predictor)
+                      predictor, solve_small)
 
 
 class PDIMSystem(eqx.Module):
@@ -131,24 +131,61 @@ def seal_info(model, q2, converged, residual, iterations) -> StepInfo:
                     eccentricity=jnp.max(ecc), seal=jnp.argmax(ecc))
 
 
+def _step(system: PDIMSystem, state: NewmarkState, t):
+    """The PDIM step's pieces: ``(D, info, Y, r, old2, d2)`` with ``D`` the increment ``dq``."""
+    m, c = system.model, system.coeffs
+    w = m.speed * (t + c.dt)
+    z = system.operator @ jnp.concatenate([*state, jnp.stack([jnp.cos(w), jnp.sin(w)])])
+    Y, r = z[:m.ndof], z[m.ndof:]
+    if not m.seal_dofs:
+        return Y, linear_info(m), Y, r, None, None
+    old2 = tuple(m.take_seal(v) for v in state)
+    guess = predictor(c, old2[1], old2[2])
+    d2, ok, res, it = newton_solve(_seal_residual, guess, (system.schur, r, old2, m, c),
+                                   system.newton, offset=old2[0])
+    info = seal_info(m, old2[0] + d2, ok, res, it)
+    return Y + system.coupling @ d2, info, Y, r, old2, d2
+
+
 def pdim_step_info(system: PDIMSystem, state: NewmarkState, t):
     """One PDIM step from time `t` (s) to ``t + dt``: ``(new state, StepInfo)``.
 
     Pure and traceable: it can be `jax.jacfwd`-ed (the seal Newton solve carries
     its implicit derivative, see `newton_solve`) and `jax.vmap`-ed.
     """
+    D, info = _step(system, state, t)[:2]
+    return advance(system.coeffs, state, D), info
+
+
+def pdim_step_tangent(system: PDIMSystem, state: NewmarkState, t, X: NewmarkState):
+    """A PDIM step and its tangent map: ``(new state, StepInfo, new X)``.
+
+    `X` holds the derivatives of the state with respect to some k initial
+    values (each field (ndof, k)); the step is linear in the old state except
+    through the seal force, so the new derivatives are the condensed operator
+    applied to `X` plus the seal Newton's implicit derivative,
+    ``dd2 = J^-1 (dr + F_q dq2 + (a4 F_q' - a2 F_q'') dq2' + (a5 dt F_q' - a3 F_q'') dq2'')``
+    with ``J = S - F_q - a1 F_q' - a0 F_q''`` at the converged step (the
+    derivative of ``g = S d2 - r - F_s(q2_n + d2, q2'(d2), q2''(d2)) = 0``).
+    This carries the monodromy matrix through the same scan as the orbit, with
+    no automatic differentiation of the scan.
+    """
     m, c = system.model, system.coeffs
-    w = m.speed * (t + c.dt)
-    z = system.operator @ jnp.concatenate([*state, jnp.stack([jnp.cos(w), jnp.sin(w)])])
-    Y, r = z[:m.ndof], z[m.ndof:]
-    if not m.seal_dofs:
-        return advance(c, state, Y), linear_info(m)
-    old2 = tuple(m.take_seal(v) for v in state)
-    guess = predictor(c, old2[1], old2[2])
-    d2, ok, res, it = newton_solve(_seal_residual, guess, (system.schur, r, old2, m, c),
-                                   system.newton, offset=old2[0])
-    info = seal_info(m, old2[0] + d2, ok, res, it)
-    return advance(c, state, Y + system.coupling @ d2), info
+    n = m.ndof
+    D, info, _, _, old2, d2 = _step(system, state, t)
+    dZ = system.operator[:, :3 * n] @ jnp.concatenate(X, axis=0)
+    dD = dZ[:n]
+    if m.seal_dofs:
+        q2 = old2[0] + d2
+        qd2, qdd2 = kinematics(c, d2, old2[1], old2[2])
+        jq, jqd, jqdd = (m.seal_jacobian(q2, qd2, qdd2, *w) for w in ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0),
+                                                                     (0.0, 0.0, 1.0)))
+        J = system.schur - (jq + c.a1 * jqd + c.a0 * jqdd)
+        X2 = tuple(m.take_seal(x) for x in X)
+        rhs = (dZ[n:] + jq @ X2[0] + (c.a4 * jqd - c.a2 * jqdd) @ X2[1]
+               + (c.a5 * c.dt * jqd - c.a3 * jqdd) @ X2[2])
+        dD = dD + system.coupling @ solve_small(J, rhs)
+    return advance(c, state, D), info, advance(c, X, dD)
 
 
 def pdim_step(system: PDIMSystem, state: NewmarkState, t) -> NewmarkState:

@@ -5,11 +5,15 @@ import jax
 import jax.numpy as jnp
 from jax import Array
 
-from .._compile import compiled
-from .._analysis.modal import eig_differentiable, modal_core
+from .._analysis.eigen import eigvals_differentiable
+from .._analysis.modal import state_matrix
+from .._assembly import assemble
 from .._checks import concrete
+from .._compile import compiled
+from .._implicit import implicit_root
 from .floquet import whirl_frequency
-from .shooting import SHOOTING_OK, ShootingSettings, solve_orbit
+from .shooting import (SHOOTING_OK, ShootingSettings, differentiable_orbit, linear_guess, monodromy_map,
+                       shoot_orbit)
 
 ONSET_OK, NOT_BRACKETED, UNSTABLE_AT_START, SHOOTING_FAILED, ROOT_NOT_CONVERGED = range(5)
 MESSAGES = {
@@ -52,83 +56,170 @@ class OnsetResults(eqx.Module):
         return MESSAGES[int(self.status)]
 
 
-def max_multiplier(rotor, speed, unbalance, settings):
-    """``(max|mu|, mu, period-orbit status)`` with exact first derivatives in rotor and speed.
+def _modulus(rotor, speed, unbalance, settings, y, Phi0):
+    """``(max|mu|, mu)`` at the converged orbit ``y`` (monodromy ``Phi0``), with exact
+    first derivatives in rotor, speed and unbalance.
 
-    The orbit carries its implicit-function derivative (`solve_orbit`); the
-    monodromy is `jax.jacfwd` of the differentiable period map at it; the
-    multiplier's derivative is the eigenvalue perturbation formula.
+    The orbit carries its implicit-function derivative (`differentiable_orbit`);
+    the monodromy at it comes from the tangent scan (`monodromy_map`), whose own
+    derivative JAX takes forward or backward; the multiplier's derivative is
+    the eigenvalue perturbation formula.
     """
-    y, _, status, _, _, P = solve_orbit(rotor, speed, unbalance, settings)
-    Phi = jax.jacfwd(lambda v: P(v)[0])(y)
-    mu, _, _ = eig_differentiable(Phi)
+    y = differentiable_orbit(rotor, speed, unbalance, settings, y, Phi0)
+    _, Phi, _ = monodromy_map(rotor, speed, unbalance, settings)(y)
+    mu = eigvals_differentiable(Phi)
     k = jnp.argmax(jax.lax.stop_gradient(jnp.abs(mu)))
-    return jnp.abs(mu[k]), mu[k], status
+    return jnp.abs(mu[k]), mu[k]
 
 
-def _g_and_slope(rotor, speed, unbalance, settings):
-    f = lambda w: max_multiplier(rotor, w, unbalance, settings)
-    (rho, mu, status), (drho, _, _) = jax.jvp(f, (speed,), (jnp.ones_like(speed),))
-    return rho - 1.0, drho, mu, status
+def max_multiplier(rotor, speed, unbalance, settings, x0=None):
+    """``(max|mu|, mu, orbit status)`` at `speed`: shooting, then `_modulus`."""
+    y, Phi, status, _, _ = shoot_orbit(rotor, speed, unbalance, settings, x0)
+    return (*_modulus(rotor, speed, unbalance, settings, y, Phi), status)
 
 
-def _root(rotor, unbalance, a, b, ga, gb, settings, tol, max_iter):
-    """Safeguarded Newton in the bracket [a, b] (g(a) < 0 <= g(b)); regula falsi
-    (Illinois) steps whenever Newton would leave the bracket."""
+def _evaluate(rotor, speed, unbalance, settings, x0):
+    """``(max|mu| - 1, mu, status, orbit y, monodromy)`` at `speed` on stopped values: shooting
+    already returns the monodromy at the orbit, so this is one shooting solve and one eigen-solve."""
+    y, Phi, status, _, _ = shoot_orbit(rotor, speed, unbalance, settings, x0)
+    mu = jnp.linalg.eigvals(Phi)
+    k = jnp.argmax(jnp.abs(mu))
+    return jnp.abs(mu[k]) - 1.0, mu[k], status, y, Phi
+
+
+class _Search(eqx.Module):
+    """The state of `_search`: the bracketing grid, then the bracket and the iterate."""
+
+    k: Array  # evaluations done
+    g_grid: Array  # (n_bracket,) max|mu| - 1 on the grid (nan where not evaluated)
+    a: Array
+    b: Array
+    ga: Array
+    gb: Array
+    w: Array  # the current iterate (the last evaluated speed, or the better bracket end)
+    g: Array
+    dg: Array  # secant slope of g at w
+    side: Array  # which end the last root step replaced (-1 a, +1 b, 0 none)
+    mu: Array
+    y: Array  # (2 ndof,) the orbit at `w`
+    Phi: Array  # (2 ndof, 2 ndof) its monodromy
+    status: Array  # ONSET_OK while running; the failure otherwise
+    bracketed: Array
+    done: Array
+
+
+def _next_speed(c, grid, n_bracket):
+    """The grid while bracketing; then secant steps in the bracket, Illinois regula falsi when one
+    would leave it."""
+    newton = c.w - c.g / c.dg
+    inside = (newton > c.a) & (newton < c.b) & jnp.isfinite(newton)
+    falsi = (c.a * c.gb - c.b * c.ga) / (c.gb - c.ga)
+    root_step = jnp.where(inside, newton, falsi)
+    return jnp.where(c.k < n_bracket, grid[jnp.minimum(c.k, n_bracket - 1)], root_step)
+
+
+def _update(c, w, g, mu, st, y, Phi, grid, n_bracket, tol, max_iter):
+    """Record one evaluation ``(g, dg)`` at `w` and decide what comes next."""
+    grid_phase = c.k < n_bracket
+    failed = st != SHOOTING_OK
+    # Bracketing: the first grid interval where g turns non-negative.
+    g_grid = jnp.where(grid_phase, c.g_grid.at[jnp.minimum(c.k, n_bracket - 1)].set(g), c.g_grid)
+    crossed = grid_phase & (c.k > 0) & (c.g < 0) & (g >= 0)
+    unstable_start = grid_phase & (c.k == 0) & (g >= 0)
+    not_bracketed = grid_phase & (c.k == n_bracket - 1) & (g < 0)
+    # Root finding: keep the sign change, Illinois halving of a stale end.
+    dg = (g - c.g) / (w - c.w)  # secant slope through the previous iterate (or bracket end)
+    neg = g < 0
+    ga = jnp.where(neg, g, jnp.where(c.side == 1, 0.5 * c.ga, c.ga))
+    gb = jnp.where(neg, jnp.where(c.side == -1, 0.5 * c.gb, c.gb), g)
+    a, b = jnp.where(neg, w, c.a), jnp.where(neg, c.b, w)
+    side = jnp.where(neg, -1, 1)
+    # When the grid brackets the crossing, start from the end with the smaller |g|.
+    start_b = jnp.abs(g) <= jnp.abs(c.g)
+    a = jnp.where(crossed, c.w, jnp.where(grid_phase, c.a, a))
+    b = jnp.where(crossed, w, jnp.where(grid_phase, c.b, b))
+    ga = jnp.where(crossed, c.g, jnp.where(grid_phase, c.ga, ga))
+    gb = jnp.where(crossed, g, jnp.where(grid_phase, c.gb, gb))
+    side = jnp.where(grid_phase, 0, side)
+    it_w = jnp.where(crossed & ~start_b, c.w, w)
+    it_g = jnp.where(crossed & ~start_b, c.g, g)
+    it_dg = jnp.where(crossed & ~start_b, c.dg, dg)
+    keep_old = crossed & ~start_b
+    it_mu, it_y, it_Phi = (jnp.where(keep_old, old, new) for old, new in ((c.mu, mu), (c.y, y), (c.Phi, Phi)))
+    converged = ~grid_phase & ((jnp.abs(g / dg) <= tol * w) | ((b - a) <= tol * w))
+    out_of_steps = ~grid_phase & (c.k - n_bracket + 1 >= max_iter) & ~converged
+    status = jnp.where(failed, SHOOTING_FAILED,
+             jnp.where(unstable_start, UNSTABLE_AT_START,
+             jnp.where(not_bracketed, NOT_BRACKETED,
+             jnp.where(out_of_steps, ROOT_NOT_CONVERGED, ONSET_OK))))
+    done = failed | unstable_start | not_bracketed | converged | out_of_steps
+    return _Search(k=c.k + 1, g_grid=g_grid, a=a, b=b, ga=ga, gb=gb, w=it_w, g=it_g, dg=it_dg, side=side,
+                   mu=it_mu, y=it_y, Phi=it_Phi, status=status, bracketed=c.bracketed | crossed, done=done)
+
+
+def _search(rotor, unbalance, grid, settings, tol, max_iter):
+    """Bracketing and root finding in one loop, so the costly evaluation is compiled once.
+
+    The grid is evaluated in order and the search stops at its first sign change
+    (later grid points cannot hold the lowest onset); secant steps, safeguarded by
+    Illinois regula falsi, then refine the root. No derivative is compiled here:
+    the exact slope ``d max|mu| / dw`` is needed only for the implicit-function
+    derivative of ``w_s``, which computes it when differentiated.
+    """
+    n_bracket, m = grid.shape[0], 2 * rotor.ndof
+    nan = jnp.full((), jnp.nan)
+    init = _Search(k=jnp.asarray(0), g_grid=jnp.full(n_bracket, jnp.nan), a=grid[0], b=grid[-1], ga=nan,
+                   gb=nan, w=grid[0], g=nan, dg=nan, side=jnp.asarray(0), mu=jnp.asarray(jnp.nan + 0j),
+                   y=jnp.zeros(m), Phi=jnp.zeros((m, m)), status=jnp.asarray(ONSET_OK),
+                   bracketed=jnp.asarray(False), done=jnp.asarray(False))
 
     def body(c):
-        a, b, ga, gb, w, g, dg, it, side = c
-        newton = w - g / dg
-        inside = (newton > a) & (newton < b) & jnp.isfinite(newton)
-        falsi = (a * gb - b * ga) / (gb - ga)
-        w_new = jnp.where(inside, newton, falsi)
-        g_new, dg_new, _, _ = _g_and_slope(rotor, w_new, unbalance, settings)
-        neg = g_new < 0
-        # Illinois: halve the stale end's value when the same end is kept twice.
-        ga2 = jnp.where(neg, g_new, jnp.where(side == 1, 0.5 * ga, ga))
-        gb2 = jnp.where(neg, jnp.where(side == -1, 0.5 * gb, gb), g_new)
-        a2, b2 = jnp.where(neg, w_new, a), jnp.where(neg, b, w_new)
-        return a2, b2, ga2, gb2, w_new, g_new, dg_new, it + 1, jnp.where(neg, -1, 1)
+        w = _next_speed(c, grid, n_bracket)
+        # Root steps start shooting from the last orbit (a nearby speed); the grid from the linear response.
+        x0 = jnp.where(c.k < n_bracket, linear_guess(rotor, w, unbalance), c.y)
+        g, mu, st, y, Phi = _evaluate(rotor, w, unbalance, settings, x0)
+        return _update(c, w, g, mu, st, y, Phi, grid, n_bracket, tol, max_iter)
 
-    def cond(c):
-        a, b, _, _, w, g, dg, it, _ = c
-        step = jnp.abs(g / dg)
-        return (it < max_iter) & (step > tol * w) & ((b - a) > tol * w)
+    return jax.lax.while_loop(lambda c: ~c.done, body, init)
 
-    w0 = (a * gb - b * ga) / (gb - ga)
-    g0, dg0, _, _ = _g_and_slope(rotor, w0, unbalance, settings)
-    init = (a, b, ga, gb, w0, g0, dg0, 0, 0)
-    a, b, ga, gb, w, g, dg, it, _ = jax.lax.while_loop(cond, body, init)
-    converged = (jnp.abs(g / dg) <= tol * w) | ((b - a) <= tol * w)
-    return w, converged, it
+
+def _onset_residual(w, params):
+    rotor, unbalance, settings, y, Phi = params
+    return _modulus(rotor, w, unbalance, settings, y, Phi)[0] - 1.0
 
 
 @compiled
-def _onset(rotor, unbalance, lo, hi, n_bracket, settings, tol, max_iter):
-    r0 = jax.lax.stop_gradient(rotor)
+def _onset_search(rotor, unbalance, lo, hi, n_bracket, settings, tol, max_iter):
+    """The search on stopped values: ``(OnsetResults, dg/dw, orbit, monodromy)`` at ``w_s``.
+
+    The exact slope ``dg/dw`` (forward mode through the orbit's implicit
+    derivative and the monodromy map) is computed once, at the root, for the
+    implicit-function derivative of ``w_s``.
+    """
     grid = jnp.linspace(lo, hi, n_bracket)
-    rho, _, st = jax.vmap(lambda w: max_multiplier(r0, w, unbalance, settings))(grid)
-    g = rho - 1.0
-    up = (g[:-1] < 0) & (g[1:] >= 0)
-    i = jnp.argmax(up)
-    w, conv, it = _root(r0, unbalance, grid[i], grid[i + 1], g[i], g[i + 1], settings, tol, max_iter)
-    w = jax.lax.stop_gradient(w)
-    status = jnp.where(jnp.any(st != SHOOTING_OK), SHOOTING_FAILED,
-             jnp.where(g[0] >= 0, UNSTABLE_AT_START,
-             jnp.where(~jnp.any(up), NOT_BRACKETED,
-             jnp.where(conv, ONSET_OK, ROOT_NOT_CONVERGED))))
-    # Implicit function theorem on g(w, p) = max|mu| - 1 = 0: one Newton
-    # correction with a stopped slope carries dw_s/dp = -(dg/dp)/(dg/dw).
-    _, slope, _, _ = _g_and_slope(r0, w, unbalance, settings)
-    rho_p, mu, _ = max_multiplier(rotor, w, unbalance, settings)
-    speed = w - (rho_p - 1.0) / jax.lax.stop_gradient(slope)
-    period = 2 * jnp.pi / w
-    lam = modal_core(r0, w, rotor.ndof).evalues
-    freq, _ = whirl_frequency(jax.lax.stop_gradient(mu), period, w, lam)
-    speed = jnp.where(status == ONSET_OK, speed, jnp.where(status == UNSTABLE_AT_START, lo, jnp.inf))
-    return OnsetResults(speed=speed, whirl_frequency=freq, critical_multiplier=mu, status=status,
-                        bracket=jnp.stack([grid[i], grid[i + 1]]), iterations=it,
-                        grid_speeds=grid, grid_modulus=rho)
+    c = _search(rotor, unbalance, grid, settings, tol, max_iter)
+    _, slope = jax.jvp(lambda w: _onset_residual(w, (rotor, unbalance, settings, c.y, c.Phi)), (c.w,),
+                       (jnp.ones_like(c.w),))
+    # The linear eigenvalues only pick the frequency branch (see `whirl_frequency`):
+    # no mode shapes, and the hysteretic term's O(eta_h) shift cannot change the branch.
+    sm = assemble(rotor, c.w)
+    lam = jnp.linalg.eigvals(state_matrix(sm.M, sm.damping(), sm.stiffness(0.0)))
+    freq, _ = whirl_frequency(c.mu, 2 * jnp.pi / c.w, c.w, lam)
+    speed = jnp.where(c.status == ONSET_OK, c.w, jnp.where(c.status == UNSTABLE_AT_START, lo, jnp.inf))
+    res = OnsetResults(speed=speed, whirl_frequency=freq, critical_multiplier=c.mu, status=c.status,
+                       bracket=jnp.stack([c.a, c.b]), iterations=jnp.maximum(c.k - n_bracket, 0),
+                       grid_speeds=grid, grid_modulus=c.g_grid + 1.0)
+    return res, slope, c.y, c.Phi
+
+
+def _onset(rotor, unbalance, lo, hi, n_bracket, settings, tol, max_iter):
+    """`_onset_search` on gradient-stopped values (one compiled program, also under `jax.grad`),
+    then the implicit-function derivative of ``w_s``: ``dw_s/dp = -(dg/dp) / (dg/dw)`` for
+    ``g(w, p) = max|mu| - 1 = 0``, taken at the search's last orbit (no second shooting)."""
+    stopped = jax.lax.stop_gradient((rotor, unbalance, lo, hi))
+    res, slope, y, Phi = _onset_search(*stopped, n_bracket, settings, tol, max_iter)
+    w = implicit_root(_onset_residual_jit, res.speed, slope, (rotor, unbalance, settings, y, Phi))
+    return eqx.tree_at(lambda r: r.speed, res, jnp.where(res.status == ONSET_OK, w, res.speed))
 
 
 def onset_speed(rotor, unbalance, speed_range, *, n_bracket=6, settings=ShootingSettings(),
@@ -171,3 +262,6 @@ def onset_speed(rotor, unbalance, speed_range, *, n_bracket=6, settings=Shooting
                            f"{res.message()} (grid max|mu|: "
                            f"{[round(float(v), 6) for v in res.grid_modulus]})")
     return res
+
+
+_onset_residual_jit = compiled(_onset_residual)

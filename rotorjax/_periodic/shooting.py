@@ -2,16 +2,19 @@
 
 The synchronous response of period ``T = 2 pi / speed`` is a fixed point of the
 period map ``P: y0 = (q0, q0') -> y(T)`` of the Newmark/PDIM integrator. Newton's
-method solves ``R(y0) = P(y0) - y0 = 0`` with the Jacobian ``Phi - I``; the
-monodromy matrix ``Phi = dP/dy0`` comes from `jax.jacfwd` through every step of
-the `lax.scan` (the seal Newton solves carry implicit derivatives). The
-problem is forced, not autonomous: no phase condition, no trivial multiplier.
-Its eigenvalues are the Floquet multipliers, all ``2 ndof`` of them (the
-paper's "44" is the DOF count; the state has 88).
+method solves ``R(y0) = P(y0) - y0 = 0`` with the Jacobian ``Phi - I``. The
+monodromy matrix ``Phi = dP/dy0`` is carried through the same `lax.scan` as
+the orbit: each PDIM step's tangent map is the condensed linear operator plus
+the seal Newton's implicit derivative (`pdim.pdim_step_tangent`), so no
+automatic differentiation of the scan is compiled (it equals `jax.jacfwd` of
+the period map to round-off; a test checks it). The problem is forced, not
+autonomous: no phase condition, no trivial multiplier. Its eigenvalues are the
+Floquet multipliers, all ``2 ndof`` of them (the paper's "44" is the DOF count;
+the state has 88).
 
-Gradients of the orbit with respect to the model come from the implicit
-function theorem, ``dy0/dp = -(Phi - I)^-1 dP/dp``, applied as one Newton
-correction with a stopped Jacobian at the converged orbit.
+Gradients of the orbit with respect to the model and the speed come from the
+implicit function theorem, ``dy0/dp = -(Phi - I)^-1 dP/dp``
+(`rotorjax._implicit.implicit_root`): the plain call does no extra work.
 
 References: the target paper §3 (shooting + Floquet); Seydel, *Practical
 Bifurcation and Stability Analysis* (2010) ch. 7; REFERENCE.md §5.3.
@@ -23,10 +26,14 @@ import jax.numpy as jnp
 from jax import Array
 
 from .._compile import compiled
-from .._analysis.unbalance import unbalance_response
+from .._analysis.unbalance import unbalance_response_core
 from .._checks import concrete
-from .._integrate.newmark import initial_state
-from .._integrate.time_response import integrate_period, integration_system
+from .._implicit import implicit_root
+from .._integrate.newmark import NewmarkState, initial_state
+from .._integrate.pdim import pdim_step_tangent
+from .._integrate.time_response import (SUCCESSFUL, _classify, _initial_record, _unpack, integrate_period,
+                                        integration_system)
+from .._tolerances import NEWTON_MAX_ITER, NEWTON_RTOL, seal_newton_tolerances
 
 SHOOTING_OK, SHOOTING_NOT_CONVERGED, INTEGRATION_FAILED = 0, 1, 2
 MESSAGES = {
@@ -46,23 +53,25 @@ class ShootingSettings(eqx.Module):
       ``max(|R_q| / max|q|, |R_qdot| / max|qdot|)``.
     - `max_iter`: shooting Newton iteration cap (static).
     - `newton_rtol`, `newton_atol` (m), `newton_max_iter`: the seal Newton of
-      each PDIM step.
+      each PDIM step; ``newton_atol=None`` (default) is the package's policy,
+      ``1e-12`` times the smallest seal clearance (`rotorjax._tolerances`).
     """
 
     steps_per_period: int = eqx.field(static=True, default=256)
     tol: float = eqx.field(static=True, default=1e-10)
     max_iter: int = eqx.field(static=True, default=12)
-    newton_rtol: float = eqx.field(static=True, default=1e-12)
-    newton_atol: float = eqx.field(static=True, default=1e-16)
-    newton_max_iter: int = eqx.field(static=True, default=30)
+    newton_rtol: float = eqx.field(static=True, default=NEWTON_RTOL)
+    newton_atol: float | None = eqx.field(static=True, default=None)
+    newton_max_iter: int = eqx.field(static=True, default=NEWTON_MAX_ITER)
 
 
 class PeriodicResponse(eqx.Module):
     """A synchronous periodic orbit and its Floquet multipliers.
 
     - `speed`: rad/s; `period`: s.
-    - `x0`: (2 ndof,) state ``(q, q')`` at t = 0 on the orbit.
-    - `monodromy`: (2 ndof, 2 ndof) ``dy(T)/dy(0)``.
+    - `x0`: (2 ndof,) state ``(q, q')`` at t = 0 on the orbit (differentiable
+      in the model and the speed, by the implicit function theorem).
+    - `monodromy`: (2 ndof, 2 ndof) ``dy(T)/dy(0)`` (no derivatives).
     - `multipliers`: (2 ndof,) complex Floquet multipliers, by decreasing modulus.
     - `converged`: bool; `status`: 0 ok, 1 shooting not converged, 2 integration failed.
     - `residual`: scaled residual at `x0`; `iterations`: shooting iterations.
@@ -82,13 +91,18 @@ class PeriodicResponse(eqx.Module):
         return MESSAGES[int(self.status)]
 
 
+def _system(rotor, speed, unbalance, settings):
+    dt = 2 * jnp.pi / speed / settings.steps_per_period
+    rtol, atol, max_iter = seal_newton_tolerances(rotor, settings.newton_rtol, settings.newton_atol,
+                                                  settings.newton_max_iter)
+    return integration_system(rotor, speed, dt, unbalance, newton_rtol=rtol, newton_atol=atol,
+                              newton_max_iter=max_iter)
+
+
 def period_map(rotor, speed, unbalance, settings):
     """The map ``y0 -> (y(T), integration status code)`` at `speed` (rad/s)."""
     n = rotor.ndof
-    dt = 2 * jnp.pi / speed / settings.steps_per_period
-    system = integration_system(rotor, speed, dt, unbalance, newton_rtol=settings.newton_rtol,
-                                newton_atol=settings.newton_atol,
-                                newton_max_iter=settings.newton_max_iter)
+    system = _system(rotor, speed, unbalance, settings)
 
     def P(y):
         s0 = initial_state(system.model, y[:n], y[n:], 0.0)
@@ -98,31 +112,71 @@ def period_map(rotor, speed, unbalance, settings):
     return P
 
 
+def monodromy_map(rotor, speed, unbalance, settings):
+    """The map ``y0 -> (y(T), Phi = dy(T)/dy0, integration status code)`` at `speed`.
+
+    One `lax.scan` carries the state and its (ndof, 2 ndof) derivatives (see
+    `pdim.pdim_step_tangent`); after a fault both are frozen, as in
+    `time_response`.
+    """
+    n = rotor.ndof
+    system = _system(rotor, speed, unbalance, settings)
+    dt = system.coeffs.dt
+
+    def start(y):
+        s0 = initial_state(system.model, y[:n], y[n:], 0.0)
+        return s0.qddot, s0
+
+    def advance(carry, k):
+        state, X, ints, floats = carry
+        new, info, X_new = pdim_step_tangent(system, state, k * dt, X)
+        code = _classify(info, new)
+        running = ints[0] == SUCCESSFUL
+        good, fresh = running & (code == SUCCESSFUL), running & (code != SUCCESSFUL)
+        keep = lambda a, b: jax.tree.map(lambda u, v: jnp.where(good, u, v), a, b)
+        mark = lambda a, b: jnp.where(fresh, a, b)
+        it = jnp.where(good, info.iterations, 0)
+        ints = jnp.stack([mark(code, ints[0]), mark(k, ints[1]), mark(info.seal, ints[2]),
+                          ints[3] + it, jnp.maximum(ints[4], it)])
+        floats = mark(jnp.stack([(k + 1) * dt, info.residual, info.eccentricity]), floats)
+        return (keep(new, state), keep(X_new, X), ints, floats), None
+
+    def F(y):
+        dqdd, s0 = jax.jacfwd(start, has_aux=True)(y)
+        eye = jnp.eye(2 * n)
+        X0 = NewmarkState(q=eye[:n], qdot=eye[n:], qddot=dqdd)
+        ints, floats = _initial_record(system.model, s0, 0.0)
+        (sT, XT, ints, floats), _ = jax.lax.scan(advance, (s0, X0, ints, floats),
+                                                 jnp.arange(settings.steps_per_period))
+        Phi = jnp.concatenate([XT.q, XT.qdot])
+        return jnp.concatenate([sT.q, sT.qdot]), Phi, _unpack(system.model, ints, floats).code
+
+    return F
+
+
 def _scaled_residual(y, r, n):
     scale = lambda v: jnp.maximum(jnp.max(jnp.abs(v)), 1e-300)
     return jnp.maximum(jnp.max(jnp.abs(r[:n])) / scale(y[:n]), jnp.max(jnp.abs(r[n:])) / scale(y[n:]))
 
 
-def _value_and_monodromy(P, y):
-    jac, (yT, code) = jax.jacfwd(lambda v: (lambda out: (out[0], out))(P(v)), has_aux=True)(y)
-    return yT, jac, code
+def shoot(F, y0, n, tol, max_iter):
+    """Newton on ``P(y) - y = 0`` from `y0`: ``(y, Phi, code, residual, iterations)``.
 
-
-def shoot(P, y0, n, tol, max_iter):
-    """Newton on ``P(y) - y = 0`` from `y0`: ``(y, Phi, code, residual, iterations)``."""
+    `F` is a `monodromy_map`; ``Phi`` is the monodromy at the returned ``y``.
+    """
     eye = jnp.eye(y0.shape[0])
 
     def body(c):
         y, yT, J, code, res, it = c
         y = y - jnp.linalg.solve(J - eye, yT - y)
-        yT, J, code = _value_and_monodromy(P, y)
+        yT, J, code = F(y)
         return y, yT, J, code, _scaled_residual(y, yT - y, n), it + 1
 
     def cond(c):
         _, _, _, code, res, it = c
         return (it < max_iter) & (res > tol) & (code == 0)
 
-    yT, J, code = _value_and_monodromy(P, y0)
+    yT, J, code = F(y0)
     init = (y0, yT, J, code, _scaled_residual(y0, yT - y0, n), 0)
     y, yT, J, code, res, it = jax.lax.while_loop(cond, body, init)
     return y, J, code, res, it
@@ -130,28 +184,45 @@ def shoot(P, y0, n, tol, max_iter):
 
 def linear_guess(rotor, speed, unbalance):
     """``(q, q')`` at t = 0 of the linear steady-state unbalance response (seals linearised)."""
-    Q = unbalance_response(rotor, jnp.atleast_1d(speed), unbalance=unbalance).response[0]
+    Q = unbalance_response_core(rotor, jnp.atleast_1d(speed), tuple(unbalance)).response[0]
     return jnp.concatenate([jnp.real(Q), jnp.real(1j * speed * Q)])
 
 
-def solve_orbit(rotor, speed, unbalance, settings, x0=None):
-    """Converged orbit on a gradient-stopped model, then the implicit-function
-    correction that gives `y` its exact first derivatives in `rotor` and `speed`.
-
-    **Returns:** ``(y, Phi, status, residual, iterations, P)`` with ``Phi`` the
-    (stopped) monodromy at ``y`` and ``P`` the differentiable period map.
-    """
+def shoot_orbit(rotor, speed, unbalance, settings, x0=None):
+    """Shooting on gradient-stopped values: ``(y, Phi, status, residual, iterations)``,
+    from `x0` or, by default, the linear unbalance response."""
     n = rotor.ndof
-    r0, w0 = jax.lax.stop_gradient(rotor), jax.lax.stop_gradient(speed)
+    r0, w0 = jax.lax.stop_gradient((rotor, speed))
     y0 = linear_guess(r0, w0, unbalance) if x0 is None else jax.lax.stop_gradient(x0)
-    y, Phi, code, res, it = shoot(period_map(r0, w0, unbalance, settings), y0, n,
+    y, Phi, code, res, it = shoot(monodromy_map(r0, w0, unbalance, settings), y0, n,
                                   settings.tol, settings.max_iter)
-    y, Phi = jax.lax.stop_gradient(y), jax.lax.stop_gradient(Phi)
     status = jnp.where(code != 0, INTEGRATION_FAILED,
                        jnp.where(res <= settings.tol, SHOOTING_OK, SHOOTING_NOT_CONVERGED))
-    P = period_map(rotor, speed, unbalance, settings)
-    y = y - jnp.linalg.solve(Phi - jnp.eye(2 * n), P(y)[0] - y)
-    return y, Phi, status, res, it, P
+    return y, Phi, status, res, it
+
+
+def _orbit_residual(y, params):
+    rotor, speed, unbalance, settings = params
+    return period_map(rotor, speed, unbalance, settings)(y)[0] - y
+
+
+def differentiable_orbit(rotor, speed, unbalance, settings, y, Phi, residual=_orbit_residual):
+    """The converged orbit `y` (monodromy `Phi` there) with its implicit-function
+    derivatives in `rotor`, `speed` and `unbalance`: `implicit_root` of
+    ``P(y) - y = 0`` with the Jacobian ``Phi - I``; a plain call costs nothing
+    and a derivative one forward pass of ``P``."""
+    return implicit_root(residual, y, Phi - jnp.eye(Phi.shape[0]), (rotor, speed, unbalance, settings))
+
+
+def solve_orbit(rotor, speed, unbalance, settings, x0=None):
+    """`shoot_orbit`, then `differentiable_orbit`: the orbit with exact first
+    derivatives in `rotor` and `speed`.
+
+    **Returns:** ``(y, Phi, status, residual, iterations)`` with ``Phi`` the
+    (stopped) monodromy at ``y``.
+    """
+    y, Phi, status, res, it = shoot_orbit(rotor, speed, unbalance, settings, x0)
+    return differentiable_orbit(rotor, speed, unbalance, settings, y, Phi), Phi, status, res, it
 
 
 def sorted_multipliers(Phi):
@@ -161,10 +232,18 @@ def sorted_multipliers(Phi):
 
 @compiled
 def _periodic(rotor, speed, unbalance, settings, x0):
-    y, Phi, status, res, it, _ = solve_orbit(rotor, speed, unbalance, settings, x0)
+    y, Phi, status, res, it = shoot_orbit(rotor, speed, unbalance, settings, x0)
     return PeriodicResponse(speed=speed, period=2 * jnp.pi / speed, x0=y, monodromy=Phi,
                             multipliers=sorted_multipliers(Phi), converged=status == SHOOTING_OK,
                             status=status, residual=res, iterations=it)
+
+
+def _orbit(rotor, speed, unbalance, settings, x0):
+    """`_periodic` on gradient-stopped values (one compiled program, also under `jax.grad`), then
+    the orbit's implicit-function derivative (its residual compiled on its own)."""
+    res = _periodic(*jax.lax.stop_gradient((rotor, speed, unbalance)), settings, jax.lax.stop_gradient(x0))
+    y = differentiable_orbit(rotor, speed, unbalance, settings, res.x0, res.monodromy, _orbit_residual_jit)
+    return eqx.tree_at(lambda r: r.x0, res, y)
 
 
 def periodic_response(rotor, speed, unbalance, *, settings=ShootingSettings(), x0=None,
@@ -186,9 +265,12 @@ def periodic_response(rotor, speed, unbalance, *, settings=ShootingSettings(), x
     w = concrete(speed)
     if w is not None and not w > 0:
         raise ValueError(f"periodic_response: speed={float(w)} is invalid: the spin must be > 0 rad/s")
-    res = _periodic(rotor, jnp.asarray(speed, dtype=float), tuple(unbalance), settings, x0)
+    res = _orbit(rotor, jnp.asarray(speed, dtype=float), tuple(unbalance), settings, x0)
     if throw and concrete(res.status) is not None and int(res.status) != SHOOTING_OK:
         raise RuntimeError(f"periodic_response at speed={float(speed)} rad/s: {res.message()} "
                            f"(residual {float(res.residual):.3g} after {int(res.iterations)} "
                            "iterations)")
     return res
+
+
+_orbit_residual_jit = compiled(_orbit_residual)
