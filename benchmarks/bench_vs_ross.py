@@ -24,17 +24,13 @@ load from other jobs on a shared machine falls on both alike. The rotorjax
 compile time is the first call minus the warm minimum. Targets: Campbell and
 unbalance response >= 30x faster than ROSS.
 
-BLAS threads: both codes call SciPy's OpenBLAS (jaxlib's CPU LAPACK kernels
-and NumPy/SciPy). On a small machine shared with other jobs its worker threads
-spin, and a 56x56 triangular solve takes ~12-16 ms instead of ~30 us, which
-swamps both codes' timings; the script therefore runs OpenBLAS single-threaded
-unless ``OPENBLAS_NUM_THREADS`` is set in the environment (both codes get the
-same setting; the value is printed with the table).
+No environment is set: rotorjax limits the threads of the BLAS behind its
+LAPACK itself (``rotorjax/_threads.py``); ROSS runs as installed. The
+public functions are called plainly (they compile at their boundary).
+`bench_api.py` is the fuller plain-call benchmark, in fresh processes.
 """
 
 import os
-
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before NumPy loads OpenBLAS
 
 import argparse  # noqa: E402
 import contextlib  # noqa: E402
@@ -43,7 +39,6 @@ import time  # noqa: E402
 import timeit  # noqa: E402
 import warnings  # noqa: E402
 
-import equinox as eqx  # noqa: E402
 import jax  # noqa: E402
 import jax.numpy as jnp  # noqa: E402
 import numpy as np  # noqa: E402
@@ -85,9 +80,7 @@ def _import_ross():
 
 def rotorjax_cases():
     rotor = rj.examples.rotor_example()
-    modal = eqx.filter_jit(rj.modal)
-    campbell = eqx.filter_jit(rj.campbell)
-    unbalance = eqx.filter_jit(rj.unbalance_response)
+    modal, campbell, unbalance = rj.modal, rj.campbell, rj.unbalance_response
     speed = jnp.asarray(SPEED)
     camp_speeds = jnp.asarray(CAMPBELL_SPEEDS)
     unb_speeds = jnp.asarray(UNBALANCE_SPEEDS)
@@ -161,7 +154,7 @@ def main():
 
     print(f"rotorjax {rj.__version__} (jax {jax.__version__}, {jax.devices()[0].platform}) vs "
           f"ROSS {rs.__version__}, rotor_example; warm min of {args.repeat} (timeit number=1); "
-          f"OPENBLAS_NUM_THREADS={os.environ['OPENBLAS_NUM_THREADS']}\n")
+          f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}\n")
     head = (f"{'analysis':<33}{'ROSS':>12}{'rotorjax':>12}{'speed-up':>11}{'target':>14}"
             f"{'rotorjax compile':>18}")
     print(head)

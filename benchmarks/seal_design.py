@@ -22,16 +22,13 @@ speed throughout, a quick check of the script in a few minutes).
 """
 
 import argparse
-import os
 import time
 
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # see benchmarks/README.md, BLAS threads
+import jax
+import jax.numpy as jnp
+import numpy as np
 
-import jax  # noqa: E402
-import jax.numpy as jnp  # noqa: E402
-import numpy as np  # noqa: E402
-
-import rotorjax as rj  # noqa: E402
+import rotorjax as rj
 
 KS = (6.5e7, 1.5e7)
 OPERATING_SPEED = 3500.0  # rad/s: below the paper's w_s = 3883 at k = 6.5e7 (not published)

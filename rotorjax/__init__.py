@@ -6,12 +6,17 @@ Importing rotorjax changes two JAX settings, both documented in the README:
   integration need double precision, and a silent float32 result would be wrong;
 - the persistent compilation cache (``$ROTORJAX_CACHE_DIR``, else
   ``$XDG_CACHE_HOME/rotorjax``, else ``~/.cache/rotorjax``; ``off`` turns it
-  off), so that a new process does not compile the same analyses again.
+  off), so that a new process does not compile the same analyses again;
+
+and sets SciPy's OpenBLAS (the LAPACK behind jaxlib's CPU linear algebra) to
+one thread unless ``OPENBLAS_NUM_THREADS`` or ``ROTORJAX_BLAS_THREADS`` says
+otherwise: rotorjax's matrices are too small to gain from BLAS threads, and
+on busy cores those threads make every eigen-solve wait (see ``_threads.py``).
 """
 
 from ._cache import quiet_spurious_cache_errors as _quiet
 
-_quiet()  # before jaxlib loads (see _compile.py)
+_quiet()  # before jaxlib loads (see _cache.py)
 
 import jax as _jax  # noqa: E402
 
@@ -20,6 +25,10 @@ _jax.config.update("jax_enable_x64", True)
 from ._cache import enable_persistent_cache as _enable_persistent_cache  # noqa: E402
 
 _enable_persistent_cache()
+
+from ._threads import limit_lapack_threads as _limit_lapack_threads  # noqa: E402
+
+_limit_lapack_threads()
 
 from . import examples as examples  # noqa: E402
 from ._analysis.campbell import CampbellResults as CampbellResults  # noqa: E402

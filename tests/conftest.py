@@ -1,57 +1,39 @@
 """Shared fixtures of the rotorjax test suite.
 
 ``import rotorjax`` turns on float64 (``jax_enable_x64``, the package's one
-documented import side effect); the `float64` fixture checks that policy once
-per session. Compiled analyses are shared through session fixtures wrapping
-``eqx.filter_jit``: a jitted function compiles once per rotor *structure*
-(node count, element kinds, static flags) and is reused by every test file,
-as long as speeds and parameters are passed as arrays (equinox treats Python
-floats as static, so a float speed would recompile on every new value).
-
-BLAS threads: jaxlib's CPU LAPACK kernels and NumPy/SciPy (hence ROSS) share
-SciPy's OpenBLAS. On a small, shared machine its worker threads spin against
-the other jobs: a 56x56 triangular solve then takes ~12-16 ms instead of
-~30 us, which makes every modal analysis ~20x slower. The suite therefore runs
-OpenBLAS single-threaded unless OPENBLAS_NUM_THREADS is already set (it must
-be set before NumPy loads, hence here, first).
+documented numerical side effect); the `float64` fixture checks that policy once
+per session. The public analyses compile themselves once per rotor *structure*
+and static setting (`rotorjax._compile.compiled`), so the tests call them
+plainly, as a user does; the fixtures below are kept so that test files can
+share one rotor and the same calls. No environment is set here: BLAS threads
+and the compilation cache are the library's own business (README, "Speed").
 """
 
-import os
+import jax
+import jax.numpy as jnp
+import pytest
 
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-
-import equinox as eqx  # noqa: E402
-import jax  # noqa: E402
-import jax.numpy as jnp  # noqa: E402
-import pytest  # noqa: E402
-
-import rotorjax as rj  # noqa: E402
-
-_modal = eqx.filter_jit(rj.modal)
-_campbell = eqx.filter_jit(rj.campbell)
-_critical_speeds = eqx.filter_jit(rj.critical_speeds)
-_unbalance_response = eqx.filter_jit(rj.unbalance_response)
+import rotorjax as rj
 
 
 def modal_jit(rotor, speed, num_modes=12, hysteretic="rotating_frame"):
-    """`rotorjax.modal`, compiled once per rotor structure, `num_modes` and policy."""
-    return _modal(rotor, jnp.asarray(speed, dtype=float), num_modes, hysteretic)
+    """`rotorjax.modal` (compiled at its boundary)."""
+    return rj.modal(rotor, speed, num_modes, hysteretic)
 
 
 def campbell_jit(rotor, speeds, num_modes=12, hysteretic="rotating_frame"):
-    """`rotorjax.campbell`, compiled once per rotor structure and shape of `speeds`."""
-    return _campbell(rotor, jnp.asarray(speeds, dtype=float), num_modes, hysteretic)
+    """`rotorjax.campbell` (compiled at its boundary)."""
+    return rj.campbell(rotor, speeds, num_modes, hysteretic)
 
 
 def critical_speeds_jit(rotor, num_modes=3, rtol=1e-10, max_iter=50):
-    """`rotorjax.critical_speeds`, compiled once per rotor structure and settings."""
-    return _critical_speeds(rotor, num_modes, rtol, max_iter)
+    """`rotorjax.critical_speeds` (compiled at its boundary)."""
+    return rj.critical_speeds(rotor, num_modes, rtol, max_iter)
 
 
 def unbalance_response_jit(rotor, speeds, node, magnitude, phase=0.0):
-    """`rotorjax.unbalance_response` for one unbalance, compiled once per structure."""
-    return _unbalance_response(rotor, jnp.asarray(speeds, dtype=float), node,
-                               jnp.asarray(magnitude, dtype=float), jnp.asarray(phase, dtype=float))
+    """`rotorjax.unbalance_response` for one unbalance (compiled at its boundary)."""
+    return rj.unbalance_response(rotor, speeds, node, magnitude, phase)
 
 
 @pytest.fixture(scope="session", autouse=True)
