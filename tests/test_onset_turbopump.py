@@ -2,10 +2,10 @@
 
 dw_s/dL, dw_s/dR (seal length and radius, Black–Childs coefficients through
 `examples.turbopump(..., seal_length, seal_radius)`) and dw_s/dk (turbine-end
-support stiffness) from `jax.jacfwd` of `onset_speed` (implicit function
-theorem on the shooting fixed point and on max|mu| = 1) against central finite
-differences of w_s, each w_s solved to a relative tolerance of 1e-12, at the
-paper's two designs k = 1.5e7 and 6.5e7 N/m.
+support stiffness) from `jax.jacfwd` of `onset_speed` (implicit function theorem on the shooting fixed point and on
+max|mu| = 1) against central finite differences of w_s, each w_s solved to a
+relative tolerance of 1e-12, at the paper's two designs k = 1.5e7 and 6.5e7 N/m.
+The finite-difference values are plain calls: one compiled search serves all.
 """
 
 import jax
@@ -36,27 +36,17 @@ def onset(p):
                           tol=1e-12, throw=False).speed
 
 
-def _with_value(p):
-    w = onset(p)
-    return w, w
-
-
-# w_s and its jacfwd gradient from one compiled function (the base points'
-# gradients and the finite-difference points' values in one vmapped call).
-value_and_gradient = jax.jit(jax.vmap(jax.jacfwd(_with_value, has_aux=True)))
-
-
 def test_onset_gradients_match_finite_differences():
     base = np.array([[0.021, 0.0453, 1.5e7], [0.021, 0.0453, 6.5e7]])
-    points = []
-    for p in base:
+    values = np.zeros((2, 3, 2))
+    for b, p in enumerate(base):
         for i in range(3):
-            for sign in (1, -1):
+            for s, sign in enumerate((1, -1)):
                 q = p.copy()
                 q[i] += sign * FD_STEP[i] * p[i]
-                points.append(q)
-    jac, values = value_and_gradient(jnp.asarray(np.concatenate([base, np.array(points)])))
-    grads, values = np.asarray(jac)[:2], np.asarray(values)[2:].reshape(2, 3, 2)
+                values[b, i, s] = float(onset(jnp.asarray(q)))
     fd = (values[..., 0] - values[..., 1]) / (2 * FD_STEP * base)
     assert np.all(np.isfinite(values))
-    np.testing.assert_allclose(grads, fd, rtol=GRADIENT_RTOL)
+    forward = np.stack([np.asarray(jax.jacfwd(onset)(jnp.asarray(p))) for p in base])
+    np.testing.assert_allclose(forward, fd, rtol=GRADIENT_RTOL)
+
