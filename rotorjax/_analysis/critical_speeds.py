@@ -6,6 +6,7 @@ import jax.numpy as jnp
 from jax import Array
 
 from .._compile import compiled
+from .._implicit import implicit_root
 from .modal import modal_core
 
 # Two forward roots closer than this (relative) are one degenerate pair
@@ -32,8 +33,8 @@ class CriticalSpeedResults(eqx.Module):
     residual: Array
 
 
-def forward_wd(rotor, speed, k, num_candidates, hysteretic="rotating_frame"):
-    """Damped frequency (rad/s) of the ``k``-th forward mode at `speed`."""
+def forward_wds(rotor, speed, num_candidates, hysteretic="rotating_frame"):
+    """Damped frequencies (rad/s) of the forward modes at `speed`, ascending (inf-padded)."""
     res = modal_core(rotor, speed, num_candidates, hysteretic)
     wd0 = jax.lax.stop_gradient(res.wd)
     fwd = res.valid & (res.forward_fraction > 0.5)
@@ -42,9 +43,13 @@ def forward_wd(rotor, speed, k, num_candidates, hysteretic="rotating_frame"):
     dup = jnp.abs(wd0 - prev) <= DEGENERATE_RTOL * wd0
     half = jnp.abs(res.forward_fraction - 0.5) < 1e-3
     fwd = fwd | (half & res.valid & ~(dup & half))
-    key = jnp.where(fwd, wd0, jnp.inf)
-    idx = jnp.argsort(key)[k]
-    return res.wd[idx]
+    order = jnp.argsort(jnp.where(fwd, wd0, jnp.inf))
+    return jnp.where(fwd[order], res.wd[order], jnp.inf)
+
+
+def forward_wd(rotor, speed, k, num_candidates, hysteretic="rotating_frame"):
+    """Damped frequency (rad/s) of the ``k``-th forward mode at `speed`."""
+    return forward_wds(rotor, speed, num_candidates, hysteretic)[k]
 
 
 def _solve(rotor, num_modes, rtol, max_iter, hysteretic):
@@ -52,7 +57,11 @@ def _solve(rotor, num_modes, rtol, max_iter, hysteretic):
     at `GUESS_SPEED`. A step is limited to `MAX_STEP` of the current speed: far
     from the root (a stiff gyroscopic mode whose frequency rises with spin) a
     full step can jump past a crossing of two modes, where ``g`` of the sorted
-    k-th mode jumps, and Newton then cycles."""
+    k-th mode jumps, and Newton then cycles. One evaluation of ``(g, g')`` is
+    compiled (the first loop pass evaluates at the start, without a step), and
+    the converged root gets a last Newton step from its final evaluation.
+
+    **Returns:** ``(w, |g(w)|/w before the last step, g'(w))``."""
     n_cand = min(2 * num_modes + 6, rotor.ndof)
     ks = jnp.arange(num_modes)
 
@@ -63,17 +72,31 @@ def _solve(rotor, num_modes, rtol, max_iter, hysteretic):
 
     def cond(state):
         w, val, _, it = state
-        return (it < max_iter) & jnp.any(jnp.abs(val) / w > rtol)
+        return (it == 0) | ((it <= max_iter) & jnp.any(jnp.abs(val) / w > rtol))
 
     def body(state):
         w, val, slope, it = state
-        w = w + jnp.clip(-val / slope, -MAX_STEP * w, MAX_STEP * w)
+        w = w + jnp.where(it == 0, 0.0, jnp.clip(-val / slope, -MAX_STEP * w, MAX_STEP * w))
         val, slope = g_and_slope(w)
         return w, val, slope, it + 1
 
-    w0 = jax.vmap(lambda k: forward_wd(rotor, GUESS_SPEED, k, n_cand, hysteretic))(ks)
-    w, val, _, _ = jax.lax.while_loop(cond, body, (w0, *g_and_slope(w0), 0))
-    return w, jnp.abs(val) / w
+    w0 = forward_wds(rotor, GUESS_SPEED, n_cand, hysteretic)[:num_modes]
+    nan = jnp.full(num_modes, jnp.nan)
+    w, val, slope, _ = jax.lax.while_loop(cond, body, (w0, nan, nan, 0))
+    err = jnp.abs(val) / w
+    w = jnp.where(err <= rtol, w - val / slope, w)
+    return w, err, slope
+
+
+def _residual(w, params):
+    """``g_k(w_k) = wd_k(w_k) - w_k`` for every mode (the critical speeds are its roots)."""
+    rotor, n_cand, hysteretic = params
+    return jax.vmap(lambda wk, k: forward_wd(rotor, wk, k, n_cand, hysteretic) - wk)(w, jnp.arange(w.shape[0]))
+
+
+@compiled
+def _critical_search(rotor, num_modes, rtol, max_iter, hysteretic):
+    return _solve(rotor, num_modes, rtol, max_iter, hysteretic)
 
 
 def critical_speeds(rotor, num_modes=3, rtol=1e-10, max_iter=50, hysteretic="none"):
@@ -84,10 +107,10 @@ def critical_speeds(rotor, num_modes=3, rtol=1e-10, max_iter=50, hysteretic="non
     on ``g(w) = wd_k(w) - w`` (eigenvalue derivative from the exact
     perturbation formula) on a gradient-stopped copy of the rotor. Gradients
     with respect to the model then come from the implicit function theorem,
-    ``dw/dp = -(dg/dp) / (dg/dw)``, applied by one Newton correction at the
-    converged root with a stopped denominator; this has the converged value and
-    exactly the implicit-function first derivatives, with no differentiation
-    through the iterations. Works under `jax.grad`, `jax.jacfwd` and `jax.vmap`.
+    ``dw/dp = -(dg/dp) / (dg/dw)``, a custom derivative of the converged root
+    (`rotorjax._implicit.implicit_root`), with no differentiation through the
+    iterations; it is applied outside the compiled search, so a plain call
+    compiles only the search. Works under `jax.grad`, `jax.jacfwd` and `jax.vmap`.
 
     **Arguments:**
 
@@ -104,20 +127,11 @@ def critical_speeds(rotor, num_modes=3, rtol=1e-10, max_iter=50, hysteretic="non
     **Returns:** `CriticalSpeedResults`. Compiled once per rotor structure
     and setting.
     """
-    return _critical_jit(rotor, num_modes, rtol, max_iter, hysteretic)
-
-
-@compiled
-def _critical_jit(rotor, num_modes, rtol, max_iter, hysteretic):
-    w_star, err = _solve(jax.lax.stop_gradient(rotor), num_modes, rtol, max_iter, hysteretic)
-    w_star = jax.lax.stop_gradient(w_star)
+    w, err, slope = _critical_search(jax.lax.stop_gradient(rotor), num_modes, rtol, max_iter, hysteretic)
     n_cand = min(2 * num_modes + 6, rotor.ndof)
-    stopped = jax.lax.stop_gradient(rotor)
-
-    def corrected(w, k):
-        val = forward_wd(rotor, w, k, n_cand, hysteretic) - w
-        _, slope = jax.jvp(lambda s: forward_wd(stopped, s, k, n_cand, hysteretic) - s, (w,), (1.0,))
-        return w - val / jax.lax.stop_gradient(slope)
-
-    speed = jax.vmap(corrected)(w_star, jnp.arange(num_modes))
+    # Each root depends on its own speed only: a diagonal Jacobian.
+    speed = implicit_root(_residual_jit, w, jnp.diag(slope), (rotor, n_cand, hysteretic))
     return CriticalSpeedResults(speed=speed, converged=err <= rtol, residual=err)
+
+
+_residual_jit = compiled(_residual)
