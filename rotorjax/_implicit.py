@@ -79,3 +79,60 @@ def _rule(residual, primals, tangents):
 
 
 _root.defjvp(_rule, symbolic_zeros=True)
+
+
+def implicit_scalar_root(residual, x_star, slope, params):
+    """`implicit_root` of a scalar root, its derivative by one reverse pass.
+
+    The rule computes ``dr/dp`` for every differentiated parameter at once
+    (`jax.grad` of `residual`, compiled on its own) and returns
+    ``-(dr/dp . dp) / slope``: a dot product, so reverse mode (`jax.grad` of
+    the root) compiles one forward-and-backward program of the residual and no
+    transposition of its forward derivative, and forward mode serves any number
+    of tangent directions with the same gradient. For residuals that are
+    expensive to trace and differentiate (the Floquet onset speed).
+
+    `residual` must be a module-level function (it keys the compiled gradient)
+    that does not close over traced values; `slope` is ``dr/dx`` at the root,
+    or None: then the same reverse pass gives it (``dr/dx`` is one more input of
+    the gradient), so the search that found the root needs no derivative at all.
+    """
+    dynamic, static = eqx.partition(params, eqx.is_inexact_array)
+    x_star = jax.lax.stop_gradient(x_star)
+    slope = jnp.full((), jnp.nan) if slope is None else jax.lax.stop_gradient(slope)
+    return _scalar_root((residual, static), x_star, slope, dynamic)
+
+
+@partial(jax.custom_jvp, nondiff_argnums=(0,))
+def _scalar_root(fixed, x, slope, dynamic):
+    del fixed, slope, dynamic
+    return x
+
+
+@eqx.filter_jit
+def _residual_gradient(residual, static, treedef, live, x, leaves):
+    """``(d residual / dx, [d residual / d leaves[i] for i in live])`` at `x` (`live` static)."""
+
+    def r_of(x, live_leaves):
+        merged = list(leaves)
+        for i, v in zip(live, live_leaves):
+            merged[i] = v
+        return residual(x, eqx.combine(jax.tree_util.tree_unflatten(treedef, merged), static))
+
+    return jax.grad(r_of, argnums=(0, 1))(x, [leaves[i] for i in live])
+
+
+def _scalar_rule(fixed, primals, tangents):
+    residual, static = fixed
+    x, slope, dynamic = primals
+    leaves, treedef = jax.tree_util.tree_flatten(dynamic)
+    dleaves = treedef.flatten_up_to(tangents[2])
+    live = tuple(i for i, t in enumerate(dleaves) if not isinstance(t, SymbolicZero))
+    if not live:
+        return x, jnp.zeros_like(x)
+    dr_dx, grads = _residual_gradient(residual, static, treedef, live, x, leaves)
+    dr = sum(jnp.sum(g * dleaves[i]) for g, i in zip(grads, live))
+    return x, -dr / jnp.where(jnp.isnan(slope), dr_dx, slope)
+
+
+_scalar_root.defjvp(_scalar_rule, symbolic_zeros=True)

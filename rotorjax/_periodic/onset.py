@@ -10,7 +10,7 @@ from .._analysis.modal import state_matrix
 from .._assembly import assemble
 from .._checks import concrete
 from .._compile import compiled
-from .._implicit import implicit_root
+from .._implicit import implicit_scalar_root
 from .floquet import whirl_frequency
 from .shooting import (SHOOTING_OK, ShootingSettings, differentiable_orbit, linear_guess, monodromy_map,
                        shoot_orbit)
@@ -190,16 +190,9 @@ def _onset_residual(w, params):
 
 @compiled
 def _onset_search(rotor, unbalance, lo, hi, n_bracket, settings, tol, max_iter):
-    """The search on stopped values: ``(OnsetResults, dg/dw, orbit, monodromy)`` at ``w_s``.
-
-    The exact slope ``dg/dw`` (forward mode through the orbit's implicit
-    derivative and the monodromy map) is computed once, at the root, for the
-    implicit-function derivative of ``w_s``.
-    """
+    """The search on stopped values: ``(OnsetResults, orbit, monodromy)`` at ``w_s``."""
     grid = jnp.linspace(lo, hi, n_bracket)
     c = _search(rotor, unbalance, grid, settings, tol, max_iter)
-    _, slope = jax.jvp(lambda w: _onset_residual(w, (rotor, unbalance, settings, c.y, c.Phi)), (c.w,),
-                       (jnp.ones_like(c.w),))
     # The linear eigenvalues only pick the frequency branch (see `whirl_frequency`):
     # no mode shapes, and the hysteretic term's O(eta_h) shift cannot change the branch.
     sm = assemble(rotor, c.w)
@@ -209,16 +202,17 @@ def _onset_search(rotor, unbalance, lo, hi, n_bracket, settings, tol, max_iter):
     res = OnsetResults(speed=speed, whirl_frequency=freq, critical_multiplier=c.mu, status=c.status,
                        bracket=jnp.stack([c.a, c.b]), iterations=jnp.maximum(c.k - n_bracket, 0),
                        grid_speeds=grid, grid_modulus=c.g_grid + 1.0)
-    return res, slope, c.y, c.Phi
+    return res, c.y, c.Phi
 
 
 def _onset(rotor, unbalance, lo, hi, n_bracket, settings, tol, max_iter):
     """`_onset_search` on gradient-stopped values (one compiled program, also under `jax.grad`),
     then the implicit-function derivative of ``w_s``: ``dw_s/dp = -(dg/dp) / (dg/dw)`` for
-    ``g(w, p) = max|mu| - 1 = 0``, taken at the search's last orbit (no second shooting)."""
+    ``g(w, p) = max|mu| - 1 = 0``, taken at the search's last orbit (no second shooting). The
+    exact slope ``dg/dw`` and ``dg/dp`` come from one reverse pass, only when differentiated."""
     stopped = jax.lax.stop_gradient((rotor, unbalance, lo, hi))
-    res, slope, y, Phi = _onset_search(*stopped, n_bracket, settings, tol, max_iter)
-    w = implicit_root(_onset_residual_jit, res.speed, slope, (rotor, unbalance, settings, y, Phi))
+    res, y, Phi = _onset_search(*stopped, n_bracket, settings, tol, max_iter)
+    w = implicit_scalar_root(_onset_residual, res.speed, None, (rotor, unbalance, settings, y, Phi))
     return eqx.tree_at(lambda r: r.speed, res, jnp.where(res.status == ONSET_OK, w, res.speed))
 
 
@@ -263,5 +257,3 @@ def onset_speed(rotor, unbalance, speed_range, *, n_bracket=6, settings=Shooting
                            f"{[round(float(v), 6) for v in res.grid_modulus]})")
     return res
 
-
-_onset_residual_jit = compiled(_onset_residual)

@@ -163,23 +163,25 @@ def shoot(F, y0, n, tol, max_iter):
     """Newton on ``P(y) - y = 0`` from `y0`: ``(y, Phi, code, residual, iterations)``.
 
     `F` is a `monodromy_map`; ``Phi`` is the monodromy at the returned ``y``.
+    The first pass of the loop evaluates ``F(y0)`` without a step, so the
+    period map is traced and compiled once.
     """
-    eye = jnp.eye(y0.shape[0])
+    m = y0.shape[0]
+    eye = jnp.eye(m)
 
     def body(c):
         y, yT, J, code, res, it = c
-        y = y - jnp.linalg.solve(J - eye, yT - y)
+        y = jnp.where(it == 0, y, y - jnp.linalg.solve(J - eye, yT - y))
         yT, J, code = F(y)
         return y, yT, J, code, _scaled_residual(y, yT - y, n), it + 1
 
     def cond(c):
         _, _, _, code, res, it = c
-        return (it < max_iter) & (res > tol) & (code == 0)
+        return (it == 0) | ((it <= max_iter) & (res > tol) & (code == 0))
 
-    yT, J, code = F(y0)
-    init = (y0, yT, J, code, _scaled_residual(y0, yT - y0, n), 0)
+    init = (y0, y0, jnp.zeros((m, m)), jnp.asarray(0), jnp.asarray(jnp.inf), jnp.asarray(0))
     y, yT, J, code, res, it = jax.lax.while_loop(cond, body, init)
-    return y, J, code, res, it
+    return y, J, code, res, it - 1
 
 
 def linear_guess(rotor, speed, unbalance):
