@@ -1,7 +1,8 @@
 """Shooting / Floquet / onset-speed timings on the turbopump with its nonlinear seal.
 
 Baselines in the same process:
-- monodromy by `jax.jacfwd` through the PDIM period map vs central finite
+- monodromy by the tangent scan (`monodromy_map`, what shooting uses) and by
+  `jax.jacfwd` through the PDIM period map, each vs central finite
   differences of the same jitted map (2 x 88 period integrations);
 - the gradient of w_s (`jax.grad`, implicit function theorem) vs one w_s;
 - a 15-point k-sweep of w_s as one `jax.vmap` call vs a Python loop of the
@@ -20,7 +21,7 @@ import jax
 import jax.numpy as jnp
 
 import rotorjax as rj
-from rotorjax._periodic.shooting import period_map, solve_orbit
+from rotorjax._periodic.shooting import monodromy_map, period_map, solve_orbit
 
 
 def timed(fn, *args, repeat):
@@ -53,10 +54,13 @@ def main():
         cols = [(Pj(v.at[i].add(h[i])) - Pj(v.at[i].add(-h[i]))) / (2 * h[i]) for i in range(v.shape[0])]
         return jnp.stack(cols, axis=1)
 
+    tangent = jax.jit(lambda v: monodromy_map(rotor, speed, unb, settings)(v)[1])
+    c0, w0 = timed(tangent, y, repeat=args.repeat)
     c1, w1 = timed(jac, y, repeat=args.repeat)
     Pj(y).block_until_ready()
     w2 = min(timeit.repeat(lambda: jax.block_until_ready(fd(y)), number=1, repeat=args.repeat))
-    rows.append(("monodromy: jacfwd vs central FD", w1, w2, c1))
+    rows.append(("monodromy: tangent scan (used) vs central FD", w0, w2, c0))
+    rows.append(("monodromy: jax.jacfwd vs central FD", w1, w2, c1))
 
     def ws(k):
         r = rj.examples.turbopump(k, seal=True)
