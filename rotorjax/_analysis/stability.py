@@ -8,9 +8,12 @@ from jax import Array
 from .._compile import compiled
 from .modal import modal_core
 
-# A Newton correction larger than this (relative) after bisection to round-off
+# A Newton correction larger than this (relative) after the bisection
 # means the growth rate jumps through zero instead of crossing it smoothly.
 SMOOTH_CROSSING_RTOL = 1e-6
+# Bisection stops when the bracket is this narrow (relative): 100x inside
+# SMOOTH_CROSSING_RTOL, so the final Newton correction is applied and exact.
+BRACKET_RTOL = 1e-8
 # Status codes of `StabilityThresholdResults.status`.
 STABLE_IN_RANGE, UNSTABLE_AT_START = 1, 2
 MESSAGES = {
@@ -59,13 +62,17 @@ def _threshold(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections):
     up = (g[:-1] < 0) & (g[1:] >= 0)
     i = jnp.argmax(up)
 
-    def bisect(_, ab):
-        a, b = ab
+    def bisect(c):
+        a, b, k = c
         m = 0.5 * (a + b)
         neg = rate(m) < 0
-        return jnp.where(neg, m, a), jnp.where(neg, b, m)
+        return jnp.where(neg, m, a), jnp.where(neg, b, m), k + 1
 
-    a, b = jax.lax.fori_loop(0, bisections, bisect, (grid[i], grid[i + 1]))
+    # Bisection until the bracket is BRACKET_RTOL narrow (then the implicit-function
+    # correction of a smooth crossing is exact to round-off), or `bisections` steps.
+    narrow = lambda c: (c[1] - c[0]) <= BRACKET_RTOL * jnp.abs(c[1])
+    a, b, _ = jax.lax.while_loop(lambda c: (c[2] < bisections) & ~narrow(c), bisect,
+                                 (grid[i], grid[i + 1], 0))
     status = jnp.where(g[0] >= 0, UNSTABLE_AT_START, jnp.where(jnp.any(up), 0, STABLE_IN_RANGE))
     return a, b, status
 
@@ -76,9 +83,11 @@ def stability_threshold(rotor, speed_range, n_grid=64, num_modes=None, hystereti
 
     The largest growth rate ``max Re lambda`` is evaluated on a grid of
     `n_grid` speeds (all at once) to bracket the first crossing, which is
-    then refined by bisection to round-off. Gradients with respect to the
-    model come from the implicit function theorem on ``Re lambda_j(w, p) = 0``
-    for the critical mode ``j``: ``dw/dp = -(dRe/dp) / (dRe/dw)``.
+    then refined by bisection to a relative width of `BRACKET_RTOL` (1e-8) and,
+    at a smooth crossing, one Newton correction (exact to round-off).
+    Gradients with respect to the model come from the implicit function
+    theorem on ``Re lambda_j(w, p) = 0`` for the critical mode ``j``:
+    ``dw/dp = -(dRe/dp) / (dRe/dw)``.
 
     Spurious instabilities of high-order FE modes are excluded on physical
     grounds, not by a cutoff: with the default ``hysteretic="rotating_frame"``
@@ -93,7 +102,8 @@ def stability_threshold(rotor, speed_range, n_grid=64, num_modes=None, hystereti
     - `n_grid`: bracketing grid size (static).
     - `num_modes`: modes examined; default all of them (``ndof``).
     - `hysteretic`: policy as in `modal`.
-    - `bisections`: bisection steps after bracketing.
+    - `bisections`: most bisection steps after bracketing (they stop earlier,
+      at a bracket of relative width 1e-8).
     - `throw`: raise `RuntimeError` when no crossing is bracketed (only when
       called outside jit/vmap; use ``throw=False`` there and read `status`).
 
