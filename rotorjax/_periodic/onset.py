@@ -35,8 +35,9 @@ class OnsetResults(eqx.Module):
     - `status`: 0 success; 1 not bracketed; 2 unstable at the lower end;
       3 shooting failed while bracketing; 4 root find not converged.
     - `bracket`: (2,) the bracketing speeds, rad/s.
-    - `iterations`: root-finding iterations.
-    - `grid_speeds`, `grid_modulus`: the bracketing grid and ``max|mu|`` on it.
+    - `iterations`: root-finding steps after the bracket was found.
+    - `grid_speeds`, `grid_modulus`: the bracketing grid and ``max|mu|`` on it
+      (NaN past the first sign change, where the search stops evaluating it).
     """
 
     speed: Array
@@ -91,6 +92,7 @@ class _Search(eqx.Module):
     """The state of `_search`: the bracketing grid, then the bracket and the iterate."""
 
     k: Array  # evaluations done
+    root_steps: Array  # of them, root-finding steps after the bracket was found
     g_grid: Array  # (n_bracket,) max|mu| - 1 on the grid (nan where not evaluated)
     a: Array
     b: Array
@@ -115,12 +117,12 @@ def _next_speed(c, grid, n_bracket):
     inside = (newton > c.a) & (newton < c.b) & jnp.isfinite(newton)
     falsi = (c.a * c.gb - c.b * c.ga) / (c.gb - c.ga)
     root_step = jnp.where(inside, newton, falsi)
-    return jnp.where(c.k < n_bracket, grid[jnp.minimum(c.k, n_bracket - 1)], root_step)
+    return jnp.where(c.bracketed, root_step, grid[jnp.minimum(c.k, n_bracket - 1)])
 
 
 def _update(c, w, g, mu, st, y, Phi, grid, n_bracket, tol, max_iter):
     """Record one evaluation ``(g, dg)`` at `w` and decide what comes next."""
-    grid_phase = c.k < n_bracket
+    grid_phase = ~c.bracketed  # the grid is evaluated in order until its first sign change
     failed = st != SHOOTING_OK
     # Bracketing: the first grid interval where g turns non-negative.
     g_grid = jnp.where(grid_phase, c.g_grid.at[jnp.minimum(c.k, n_bracket - 1)].set(g), c.g_grid)
@@ -143,18 +145,20 @@ def _update(c, w, g, mu, st, y, Phi, grid, n_bracket, tol, max_iter):
     side = jnp.where(grid_phase, 0, side)
     it_w = jnp.where(crossed & ~start_b, c.w, w)
     it_g = jnp.where(crossed & ~start_b, c.g, g)
-    it_dg = jnp.where(crossed & ~start_b, c.dg, dg)
+    it_dg = dg  # the secant slope: through the bracket ends when the grid has just crossed
     keep_old = crossed & ~start_b
     it_mu, it_y, it_Phi = (jnp.where(keep_old, old, new) for old, new in ((c.mu, mu), (c.y, y), (c.Phi, Phi)))
     converged = ~grid_phase & ((jnp.abs(g / dg) <= tol * w) | ((b - a) <= tol * w))
-    out_of_steps = ~grid_phase & (c.k - n_bracket + 1 >= max_iter) & ~converged
+    root_steps = c.root_steps + jnp.where(grid_phase, 0, 1)
+    out_of_steps = ~grid_phase & (root_steps >= max_iter) & ~converged
     status = jnp.where(failed, SHOOTING_FAILED,
              jnp.where(unstable_start, UNSTABLE_AT_START,
              jnp.where(not_bracketed, NOT_BRACKETED,
              jnp.where(out_of_steps, ROOT_NOT_CONVERGED, ONSET_OK))))
     done = failed | unstable_start | not_bracketed | converged | out_of_steps
-    return _Search(k=c.k + 1, g_grid=g_grid, a=a, b=b, ga=ga, gb=gb, w=it_w, g=it_g, dg=it_dg, side=side,
-                   mu=it_mu, y=it_y, Phi=it_Phi, status=status, bracketed=c.bracketed | crossed, done=done)
+    return _Search(k=c.k + 1, root_steps=root_steps, g_grid=g_grid, a=a, b=b, ga=ga, gb=gb, w=it_w,
+                   g=it_g, dg=it_dg, side=side, mu=it_mu, y=it_y, Phi=it_Phi, status=status,
+                   bracketed=c.bracketed | crossed, done=done)
 
 
 def _search(rotor, unbalance, grid, settings, tol, max_iter):
@@ -168,15 +172,16 @@ def _search(rotor, unbalance, grid, settings, tol, max_iter):
     """
     n_bracket, m = grid.shape[0], 2 * rotor.ndof
     nan = jnp.full((), jnp.nan)
-    init = _Search(k=jnp.asarray(0), g_grid=jnp.full(n_bracket, jnp.nan), a=grid[0], b=grid[-1], ga=nan,
-                   gb=nan, w=grid[0], g=nan, dg=nan, side=jnp.asarray(0), mu=jnp.asarray(jnp.nan + 0j),
+    init = _Search(k=jnp.asarray(0), root_steps=jnp.asarray(0), g_grid=jnp.full(n_bracket, jnp.nan),
+                   a=grid[0], b=grid[-1], ga=nan, gb=nan, w=grid[0], g=nan, dg=nan, side=jnp.asarray(0),
+                   mu=jnp.asarray(jnp.nan + 0j),
                    y=jnp.zeros(m), Phi=jnp.zeros((m, m)), status=jnp.asarray(ONSET_OK),
                    bracketed=jnp.asarray(False), done=jnp.asarray(False))
 
     def body(c):
         w = _next_speed(c, grid, n_bracket)
         # Root steps start shooting from the last orbit (a nearby speed); the grid from the linear response.
-        x0 = jnp.where(c.k < n_bracket, linear_guess(rotor, w, unbalance), c.y)
+        x0 = jnp.where(c.bracketed, c.y, linear_guess(rotor, w, unbalance))
         g, mu, st, y, Phi = _evaluate(rotor, w, unbalance, settings, x0)
         return _update(c, w, g, mu, st, y, Phi, grid, n_bracket, tol, max_iter)
 
@@ -200,7 +205,7 @@ def _onset_search(rotor, unbalance, lo, hi, n_bracket, settings, tol, max_iter):
     freq, _ = whirl_frequency(c.mu, 2 * jnp.pi / c.w, c.w, lam)
     speed = jnp.where(c.status == ONSET_OK, c.w, jnp.where(c.status == UNSTABLE_AT_START, lo, jnp.inf))
     res = OnsetResults(speed=speed, whirl_frequency=freq, critical_multiplier=c.mu, status=c.status,
-                       bracket=jnp.stack([c.a, c.b]), iterations=jnp.maximum(c.k - n_bracket, 0),
+                       bracket=jnp.stack([c.a, c.b]), iterations=c.root_steps,
                        grid_speeds=grid, grid_modulus=c.g_grid + 1.0)
     return res, c.y, c.Phi
 
@@ -222,14 +227,18 @@ def onset_speed(rotor, unbalance, speed_range, *, n_bracket=6, settings=Shooting
 
     ``w_s`` is the lowest speed in `speed_range` where the largest Floquet
     multiplier of the periodic unbalance response reaches the unit circle. The
-    largest modulus is evaluated on `n_bracket` speeds (all at once, vmapped)
-    to bracket the first crossing; the root of ``max|mu|(w) - 1`` is then
-    found by Newton's method with the exact derivative ``d max|mu| / dw``
-    (forward mode through the shooting fixed point and the monodromy),
-    safeguarded by Illinois regula-falsi steps inside the bracket. Gradients
-    of ``w_s`` with respect to the model (seal length and radius, support
-    stiffness, damping, geometry) come from the implicit function theorem, not
-    from the iterations: use `jax.grad` on a function that builds the rotor.
+    largest modulus is evaluated on the `n_bracket`-point grid, in order, up to
+    its first sign change (later points cannot hold the lowest onset; their
+    `grid_modulus` is NaN); the root of ``max|mu|(w) - 1`` is then found by
+    secant steps, safeguarded by Illinois regula falsi inside the bracket, each
+    shooting solve starting from the last orbit. The loop compiles one
+    evaluation (a shooting solve, whose Newton already gives the monodromy, and
+    an eigen-solve) and no derivative. Gradients of ``w_s`` with respect to the
+    model (seal length and radius, support stiffness, damping, geometry) come
+    from the implicit function theorem at the onset orbit, not from the
+    iterations: ``dw_s/dp = -(dg/dp) / (dg/dw)``, both from one reverse pass
+    that only a derivative compiles. Use `jax.grad` (or `jax.jacfwd`) on a
+    function that builds the rotor.
 
     **Arguments:**
 
