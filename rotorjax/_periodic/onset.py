@@ -73,12 +73,6 @@ def _modulus(rotor, speed, unbalance, settings, y, Phi0):
     return jnp.abs(mu[k]), mu[k]
 
 
-def max_multiplier(rotor, speed, unbalance, settings, x0=None):
-    """``(max|mu|, mu, orbit status)`` at `speed`: shooting, then `_modulus`."""
-    y, Phi, status, _, _ = shoot_orbit(rotor, speed, unbalance, settings, x0)
-    return (*_modulus(rotor, speed, unbalance, settings, y, Phi), status)
-
-
 def _evaluate(rotor, speed, unbalance, settings, x0):
     """``(max|mu| - 1, mu, status, orbit y, monodromy)`` at `speed` on stopped values: shooting
     already returns the monodromy at the orbit, so this is one shooting solve and one eigen-solve."""
