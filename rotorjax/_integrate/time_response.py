@@ -159,20 +159,26 @@ def _unpack(model, ints, floats) -> Status:
                   iterations=ints[_ITERATIONS], max_iterations=ints[_MAX_ITERATIONS])
 
 
-def _classify(info, state):
+def _classify(info, q):
     # q'' and q' are affine in q and the old (finite) state, so q suffices.
-    finite = jnp.isfinite(jnp.sum(state.q))
+    finite = jnp.isfinite(jnp.sum(q))
     return jnp.where(info.eccentricity >= 1, SEAL_RUB,
                      jnp.where(~info.converged, NEWTON_FAILED,
                                jnp.where(finite, SUCCESSFUL, NONFINITE)))
 
 
-def _advance(solver, system, t0, carry, k):
-    """One guarded step: take it, classify it, freeze the state after a fault."""
+def advance_guarded(step, system, t0, carry, k):
+    """One guarded step: take it, classify it, freeze the state after a fault.
+
+    `step(system, state, t) -> (new state, StepInfo)`; the state is a pytree whose
+    first leaf is the displacement ``q`` (a `NewmarkState`, or one with its
+    tangents, as shooting's monodromy scan carries). `carry` is
+    ``(state, ints, floats)`` from `_initial_record`.
+    """
     state, ints, floats = carry
     t = t0 + k * system.coeffs.dt  # from the step index: no accumulated round-off
-    new, info = solver.step(system, state, t)
-    code = _classify(info, new)
+    new, info = step(system, state, t)
+    code = _classify(info, jax.tree_util.tree_leaves(new)[0])
     running = ints[_CODE] == SUCCESSFUL
     good, fresh = running & (code == SUCCESSFUL), running & (code != SUCCESSFUL)
     state = jax.tree.map(lambda a, b: jnp.where(good, a, b), new, state)
@@ -193,12 +199,12 @@ def integrate_saved(solver, system, state0, t0, n_blocks: int, block: int):
     ints, floats = _initial_record(system.model, state0, t0)  # a faulty start stays frozen
 
     def inner(carry, k):
-        return _advance(solver, system, t0, carry, k), None
+        return advance_guarded(solver.step, system, t0, carry, k), None
 
     @jax.checkpoint  # reverse mode stores one state per block, not per step
     def outer(carry, i):
         if block == 1:  # saving every step: no inner loop
-            carry = _advance(solver, system, t0, carry, i)
+            carry = advance_guarded(solver.step, system, t0, carry, i)
         else:
             carry, _ = jax.lax.scan(inner, carry, i * block + jnp.arange(block))
         return carry, (carry[0].q, carry[0].qdot)

@@ -31,9 +31,9 @@ from .._checks import concrete
 from .._implicit import implicit_root
 from .._integrate.newmark import NewmarkState, initial_state
 from .._integrate.pdim import pdim_step_tangent
-from .._integrate.time_response import (SUCCESSFUL, _classify, _initial_record, _unpack, integrate_period,
+from .._integrate.time_response import (_initial_record, _unpack, advance_guarded, integrate_period,
                                         integration_system)
-from .._tolerances import NEWTON_MAX_ITER, NEWTON_RTOL, seal_newton_tolerances
+from .._tolerances import NEWTON_MAX_ITER, NEWTON_RTOL
 
 SHOOTING_OK, SHOOTING_NOT_CONVERGED, INTEGRATION_FAILED = 0, 1, 2
 MESSAGES = {
@@ -93,10 +93,8 @@ class PeriodicResponse(eqx.Module):
 
 def _system(rotor, speed, unbalance, settings):
     dt = 2 * jnp.pi / speed / settings.steps_per_period
-    rtol, atol, max_iter = seal_newton_tolerances(rotor, settings.newton_rtol, settings.newton_atol,
-                                                  settings.newton_max_iter)
-    return integration_system(rotor, speed, dt, unbalance, newton_rtol=rtol, newton_atol=atol,
-                              newton_max_iter=max_iter)
+    return integration_system(rotor, speed, dt, unbalance, newton_rtol=settings.newton_rtol,
+                              newton_atol=settings.newton_atol, newton_max_iter=settings.newton_max_iter)
 
 
 def period_map(rotor, speed, unbalance, settings):
@@ -116,38 +114,29 @@ def monodromy_map(rotor, speed, unbalance, settings):
     """The map ``y0 -> (y(T), Phi = dy(T)/dy0, integration status code)`` at `speed`.
 
     One `lax.scan` carries the state and its (ndof, 2 ndof) derivatives (see
-    `pdim.pdim_step_tangent`); after a fault both are frozen, as in
-    `time_response`.
+    `pdim.pdim_step_tangent`); faults are recorded and both are frozen after
+    one by the guarded step of `time_response` (`advance_guarded`).
     """
     n = rotor.ndof
     system = _system(rotor, speed, unbalance, settings)
-    dt = system.coeffs.dt
 
     def start(y):
         s0 = initial_state(system.model, y[:n], y[n:], 0.0)
         return s0.qddot, s0
 
-    def advance(carry, k):
-        state, X, ints, floats = carry
-        new, info, X_new = pdim_step_tangent(system, state, k * dt, X)
-        code = _classify(info, new)
-        running = ints[0] == SUCCESSFUL
-        good, fresh = running & (code == SUCCESSFUL), running & (code != SUCCESSFUL)
-        keep = lambda a, b: jax.tree.map(lambda u, v: jnp.where(good, u, v), a, b)
-        mark = lambda a, b: jnp.where(fresh, a, b)
-        it = jnp.where(good, info.iterations, 0)
-        ints = jnp.stack([mark(code, ints[0]), mark(k, ints[1]), mark(info.seal, ints[2]),
-                          ints[3] + it, jnp.maximum(ints[4], it)])
-        floats = mark(jnp.stack([(k + 1) * dt, info.residual, info.eccentricity]), floats)
-        return (keep(new, state), keep(X_new, X), ints, floats), None
+    def step(system, state_and_tangents, t):
+        state, X = state_and_tangents
+        new, info, X = pdim_step_tangent(system, state, t, X)
+        return (new, X), info
 
     def F(y):
         dqdd, s0 = jax.jacfwd(start, has_aux=True)(y)
         eye = jnp.eye(2 * n)
         X0 = NewmarkState(q=eye[:n], qdot=eye[n:], qddot=dqdd)
-        ints, floats = _initial_record(system.model, s0, 0.0)
-        (sT, XT, ints, floats), _ = jax.lax.scan(advance, (s0, X0, ints, floats),
-                                                 jnp.arange(settings.steps_per_period))
+        carry = ((s0, X0), *_initial_record(system.model, s0, 0.0))
+        ((sT, XT), ints, floats), _ = jax.lax.scan(
+            lambda c, k: (advance_guarded(step, system, 0.0, c, k), None), carry,
+            jnp.arange(settings.steps_per_period))
         Phi = jnp.concatenate([XT.q, XT.qdot])
         return jnp.concatenate([sT.q, sT.qdot]), Phi, _unpack(system.model, ints, floats).code
 
