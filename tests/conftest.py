@@ -3,9 +3,8 @@
 ``import rotorjax`` turns on float64 (``jax_enable_x64``, the package's one
 documented numerical side effect); the `float64` fixture checks that policy once
 per session. The public analyses compile themselves once per rotor *structure*
-and static setting (`rotorjax._compile.compiled`), so the tests call them
-plainly, as a user does; the fixtures below are kept so that test files can
-share one rotor and the same calls. No environment is set here: BLAS threads
+and static setting (`rotorjax._compile.compiled`), so the `*_fn` fixtures are
+the public functions themselves: the tests call them plainly, as a user does. No environment is set here: BLAS threads
 and the compilation cache are the library's own business (README, "Speed").
 """
 
@@ -14,26 +13,6 @@ import jax.numpy as jnp
 import pytest
 
 import rotorjax as rj
-
-
-def modal_jit(rotor, speed, num_modes=12, hysteretic="rotating_frame"):
-    """`rotorjax.modal` (compiled at its boundary)."""
-    return rj.modal(rotor, speed, num_modes, hysteretic)
-
-
-def campbell_jit(rotor, speeds, num_modes=12, hysteretic="rotating_frame"):
-    """`rotorjax.campbell` (compiled at its boundary)."""
-    return rj.campbell(rotor, speeds, num_modes, hysteretic)
-
-
-def critical_speeds_jit(rotor, num_modes=3, rtol=1e-10, max_iter=50):
-    """`rotorjax.critical_speeds` (compiled at its boundary)."""
-    return rj.critical_speeds(rotor, num_modes, rtol, max_iter)
-
-
-def unbalance_response_jit(rotor, speeds, node, magnitude, phase=0.0):
-    """`rotorjax.unbalance_response` for one unbalance (compiled at its boundary)."""
-    return rj.unbalance_response(rotor, speeds, node, magnitude, phase)
 
 
 @pytest.fixture(scope="session", autouse=True)
@@ -55,19 +34,19 @@ def rotor_example():
 
 @pytest.fixture(scope="session")
 def modal_fn():
-    return modal_jit
+    return rj.modal
 
 
 @pytest.fixture(scope="session")
 def campbell_fn():
-    return campbell_jit
+    return rj.campbell
 
 
 @pytest.fixture(scope="session")
 def critical_speeds_fn():
-    return critical_speeds_jit
+    return rj.critical_speeds
 
 
 @pytest.fixture(scope="session")
 def unbalance_response_fn():
-    return unbalance_response_jit
+    return rj.unbalance_response
