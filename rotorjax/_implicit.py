@@ -60,19 +60,28 @@ def _scalar_slope(residual, x, jacobian, dynamic):
     return jnp.where(jnp.isnan(jacobian), jax.lax.stop_gradient(slope), jacobian)
 
 
+def _live(dynamic, tangent):
+    """``(leaves, treedef, tangent leaves, indices of the leaves whose tangent is not a symbolic zero)``."""
+    leaves, treedef = jax.tree_util.tree_flatten(dynamic)
+    dleaves = treedef.flatten_up_to(tangent)
+    return leaves, treedef, dleaves, tuple(i for i, t in enumerate(dleaves) if not isinstance(t, SymbolicZero))
+
+
+def _replace(leaves, live, values):
+    merged = list(leaves)
+    for i, v in zip(live, values):
+        merged[i] = v
+    return merged
+
+
 def _rule(residual, primals, tangents):
     x, jacobian, dynamic = primals
-    leaves, treedef = jax.tree_util.tree_flatten(dynamic)
-    dleaves = treedef.flatten_up_to(tangents[2])
-    live = [i for i, t in enumerate(dleaves) if not isinstance(t, SymbolicZero)]
+    leaves, treedef, dleaves, live = _live(dynamic, tangents[2])
     if not live:
         return x, jnp.zeros_like(x)
 
     def r_of(live_leaves):
-        merged = list(leaves)
-        for i, v in zip(live, live_leaves):
-            merged[i] = v
-        return residual(x, jax.tree_util.tree_unflatten(treedef, merged))
+        return residual(x, jax.tree_util.tree_unflatten(treedef, _replace(leaves, live, live_leaves)))
 
     _, dr = jax.jvp(r_of, ([leaves[i] for i in live],), ([dleaves[i] for i in live],))
     return x, -_solve(_scalar_slope(residual, x, jacobian, dynamic), dr)
@@ -114,10 +123,8 @@ def _residual_gradient(residual, static, treedef, live, x, leaves):
     """``(d residual / dx, [d residual / d leaves[i] for i in live])`` at `x` (`live` static)."""
 
     def r_of(x, live_leaves):
-        merged = list(leaves)
-        for i, v in zip(live, live_leaves):
-            merged[i] = v
-        return residual(x, eqx.combine(jax.tree_util.tree_unflatten(treedef, merged), static))
+        dynamic = jax.tree_util.tree_unflatten(treedef, _replace(leaves, live, live_leaves))
+        return residual(x, eqx.combine(dynamic, static))
 
     return jax.grad(r_of, argnums=(0, 1))(x, [leaves[i] for i in live])
 
@@ -125,9 +132,7 @@ def _residual_gradient(residual, static, treedef, live, x, leaves):
 def _scalar_rule(fixed, primals, tangents):
     residual, static = fixed
     x, slope, dynamic = primals
-    leaves, treedef = jax.tree_util.tree_flatten(dynamic)
-    dleaves = treedef.flatten_up_to(tangents[2])
-    live = tuple(i for i, t in enumerate(dleaves) if not isinstance(t, SymbolicZero))
+    leaves, treedef, dleaves, live = _live(dynamic, tangents[2])
     if not live:
         return x, jnp.zeros_like(x)
     dr_dx, grads = _residual_gradient(residual, static, treedef, live, x, leaves)
