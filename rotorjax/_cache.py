@@ -84,17 +84,15 @@ def enable_persistent_cache():
 
     if jax.config.jax_compilation_cache_dir:
         return jax.config.jax_compilation_cache_dir
-    path = cache_directory()
-    if path is None:
+    base = cache_directory()
+    if base is None:
         return None
-    if not _writable(path):
-        warnings.warn(f"rotorjax: the compilation cache directory {path!r} is not writable, so "
+    path = os.path.join(base, host_tag())
+    if not _writable(path):  # creates `base` too
+        warnings.warn(f"rotorjax: the compilation cache directory {base!r} is not writable, so "
                       f"compiled programs are not kept between processes; set {CACHE_ENV} to a "
                       f"writable directory, or {CACHE_ENV}=off to silence this", RuntimeWarning,
                       stacklevel=3)
-        return None
-    path = os.path.join(path, host_tag())
-    if not _writable(path):
         return None
     jax.config.update("jax_compilation_cache_dir", path)
     jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
