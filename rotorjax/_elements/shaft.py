@@ -1,4 +1,4 @@
-"""Nelson (1980) Timoshenko shaft element with internal rotor damping.
+"""Nelson (1980) Timoshenko shaft element, uniform or tapered, with internal rotor damping.
 
 Per node DOF order (x, y, alpha, beta), see ``rotorjax._dofs``. Each element
 matrix is built from planar 4x4 matrices acting on the xz-plane vector
@@ -31,10 +31,39 @@ Equation of motion of the assembled rotor spinning at ``speed`` (rad/s)::
   paper's constant-coefficient form (eq. 9). How analyses choose ``s`` is documented in
   ``rotorjax.modal``.
 
+Tapered (conical) elements, Genta & Gugliotta (1988) as implemented in ROSS 2.3
+(``ross.ShaftElement`` with ``idr``/``odr``): the diameters vary linearly from
+(idl, odl) to (idr, odr), so with ``xi = z / L`` the area and second moment are
+the exact polynomials::
+
+    A(xi) = A_l (1 + a1 xi + b1 xi^2)
+    I(xi) = I_l (1 + a2 xi + b2 xi^2 + gamma xi^3 + delta xi^4)
+
+    a1 = 2 pi (ro dro - ri dri) / A_l           b1 = pi (dro^2 - dri^2) / A_l
+    a2 = pi (ro^3 dro - ri^3 dri) / I_l         b2 = 3 pi (ro^2 dro^2 - ri^2 dri^2) / (2 I_l)
+    gamma = pi (ro dro^3 - ri dri^3) / I_l      delta = pi (dro^4 - dri^4) / (4 I_l)
+
+(``ro, ri`` the left radii, ``dro, dri`` their right-minus-left changes). The
+Timoshenko shape functions are those of the uniform element with the shear
+parameter ``phi = 12 E I_m / (kappa G A_m L^2)`` of the mid-length section
+(``A_m = A(1/2)``, ``I_m = I(1/2)``, kappa from the mean diameter ratio
+``(idl + idr) / (odl + odr)``); integrating them against ``rho A(xi)``,
+``rho I(xi)`` and ``E I(xi)`` gives translational mass, rotary inertia and
+bending stiffness patterns linear in (a1, b1) resp. (a2, b2, gamma, delta); the
+shear part of the stiffness carries ``phi I_m A_l / A_m (12 + 6 a1 + 4 b1, ...)``.
+``G = 2 cross(m_r)`` and ``K_h = sin(g_h) cross(k_b)`` use the tapered patterns.
+Internal viscous damping keeps ``eta_v`` a per-unit-length coefficient: ``C_v``
+and ``K_v`` are ``eta_v L`` times the *uniform* consistent pattern (evaluated at
+the element's mid-section ``phi``), i.e. the damping force does not follow the
+varying mass distribution. With a1 = ... = delta = 0 the tapered patterns reduce
+to the uniform ones; uniform elements are still built by the uniform formulas.
+
 References: Nelson, J. Mech. Des. 102 (1980) 793-803; Friswell et al.,
 *Dynamics of Rotating Machines* (2010) ch. 5; Zorzi & Nelson (1977);
 Hashish & Sankar (1984); Cowper, J. Appl. Mech. 33 (1966) 335-340;
-Hutchinson, J. Appl. Mech. 68 (2001) 87-92.
+Hutchinson, J. Appl. Mech. 68 (2001) 87-92; Genta & Gugliotta, "A conical
+element for finite element rotor dynamics", J. Sound Vib. 120 (1988) 175-182;
+ROSS 2.3 ``ross/shaft_element.py`` (Timbo et al., JOSS 2020).
 """
 
 import equinox as eqx
@@ -42,19 +71,20 @@ import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
-from .._checks import require
+from .._checks import concrete, require
 from .._material import Material
 
 SHEAR_METHODS = ("cowper", "hutchinson")
 
 
 class ShaftElement(eqx.Module):
-    """A uniform Timoshenko beam element between nodes ``n`` and ``n + 1``.
+    """A Timoshenko beam element between nodes ``n`` and ``n + 1``, uniform or tapered.
 
     **Arguments:**
 
     - `L`: element length, m.
-    - `idl`, `odl`: inner and outer diameter, m (``0 <= idl < odl``).
+    - `idl`, `odl`: inner and outer diameter at the left end, m (``0 <= idl < odl``);
+      the diameters of a uniform element.
     - `material`: a `rotorjax.Material`.
     - `n`: index of the element's left node; ``None`` lets `Rotor` number the
       elements in the order given (element ``i`` joins nodes ``i`` and ``i+1``).
@@ -64,12 +94,23 @@ class ShaftElement(eqx.Module):
       (the correct Hutchinson 2001 hollow-circle coefficient, which ROSS 2.3 gets
       wrong by a factor (1 + nu)).
     - `eta_v`: internal viscous damping coefficient, N s/m^2 (force per unit
-      length per unit relative velocity); default 0.
+      length per unit relative velocity); default 0. Also on a tapered element
+      it is a per-unit-length constant: ``C_v``, ``K_v`` use the uniform
+      consistent pattern times ``eta_v L`` (see the module docstring).
     - `eta_h`: hysteretic loss factor, dimensionless; default 0.
     - `tag`: a label.
+    - `idr`, `odr`: inner and outer diameter at the right end, m (ROSS's names):
+      the diameters vary linearly from (idl, odl) to (idr, odr), a tapered
+      (conical) element after Genta & Gugliotta (1988). If only one is given the
+      other keeps its left value (``idr = idl`` or ``odr = odl``). Left out, or
+      equal to (idl, odl), the element is uniform and stores ``idr = odr = None``.
 
-    **Raises:** `ValueError` for non-positive length, ``idl >= odl``, negative
-    diameters or damping, or an unknown shear method.
+    The static field `tapered` is ``True`` iff `idr`/`odr` were given and differ
+    from (idl, odl) (or cannot be compared because they are traced); a tapered
+    element stores `idr`, `odr` as float64 array leaves (differentiable).
+
+    **Raises:** `ValueError` for non-positive length, ``idl >= odl`` or
+    ``idr >= odr``, negative diameters or damping, or an unknown shear method.
     """
 
     L: Array
@@ -78,16 +119,19 @@ class ShaftElement(eqx.Module):
     material: Material
     eta_v: Array
     eta_h: Array
+    idr: Array | None = None
+    odr: Array | None = None
     n: int | None = eqx.field(static=True, default=None)
     shear_effects: bool = eqx.field(static=True, default=True)
     rotary_inertia: bool = eqx.field(static=True, default=True)
     gyroscopic: bool = eqx.field(static=True, default=True)
     shear_method_calc: str = eqx.field(static=True, default="cowper")
     tag: str | None = eqx.field(static=True, default=None)
+    tapered: bool = eqx.field(static=True, init=False, default=False)
 
     def __init__(self, L, idl, odl, material, n=None, shear_effects=True,
                  rotary_inertia=True, gyroscopic=True, shear_method_calc="cowper",
-                 eta_v=0.0, eta_h=0.0, tag=None):
+                 eta_v=0.0, eta_h=0.0, tag=None, idr=None, odr=None):
         require(lambda v: v > 0, L, "ShaftElement.L", "element length must be positive (m)")
         require(lambda v: v >= 0, idl, "ShaftElement.idl", "inner diameter must be >= 0 (m)")
         require(lambda v: v > 0, odl, "ShaftElement.odl", "outer diameter must be positive (m)")
@@ -103,12 +147,27 @@ class ShaftElement(eqx.Module):
                              f"use one of {SHEAR_METHODS}")
         if n is not None and (int(n) != n or n < 0):
             raise ValueError(f"ShaftElement.n={n!r} is invalid: a node index is an integer >= 0")
+        tapered = False
+        if idr is not None or odr is not None:
+            idr = jnp.asarray(idl if idr is None else idr, dtype=float)
+            odr = jnp.asarray(odl if odr is None else odr, dtype=float)
+            require(lambda v: v >= 0, idr, "ShaftElement.idr", "right inner diameter must be >= 0 (m)")
+            require(lambda v: v > 0, odr, "ShaftElement.odr", "right outer diameter must be positive (m)")
+            require(lambda v: v[0] < v[1], jnp.stack([idr, odr]), "ShaftElement.(idr, odr)",
+                    "right inner diameter must be smaller than right outer diameter")
+            ends = [concrete(v) for v in (idl, odl, idr, odr)]
+            tapered = any(v is None for v in ends) or bool(ends[0] != ends[2] or ends[1] != ends[3])
+            if not tapered:
+                idr = odr = None
         self.L = jnp.asarray(L, dtype=float)
         self.idl = jnp.asarray(idl, dtype=float)
         self.odl = jnp.asarray(odl, dtype=float)
         self.material = material
         self.eta_v = jnp.asarray(eta_v, dtype=float)
         self.eta_h = jnp.asarray(eta_h, dtype=float)
+        self.idr = idr
+        self.odr = odr
+        self.tapered = tapered
         self.n = None if n is None else int(n)
         self.shear_effects = bool(shear_effects)
         self.rotary_inertia = bool(rotary_inertia)
@@ -124,9 +183,19 @@ class ShaftElement(eqx.Module):
 
 
 def stack_shafts(elements) -> dict:
-    """Parameters of several elements as arrays over elements (for vectorised assembly)."""
+    """Parameters of several elements as arrays over elements (for vectorised assembly).
+
+    Uniform elements enter ``idr``/``odr`` with their (idl, odl); ``tapered`` is a
+    static NumPy bool mask over the elements (absent when none is tapered, so a
+    uniform shaft takes exactly the uniform code path).
+    """
     f = lambda get: jnp.stack([jnp.asarray(get(e), dtype=float) for e in elements])
+    taper = {}
+    if any(e.tapered for e in elements):
+        taper = dict(idr=f(lambda e: e.idr if e.tapered else e.idl), odr=f(lambda e: e.odr if e.tapered else e.odl),
+                     tapered=np.array([e.tapered for e in elements], dtype=bool))
     return dict(
+        **taper,
         L=f(lambda e: e.L), idl=f(lambda e: e.idl), odl=f(lambda e: e.odl),
         rho=f(lambda e: e.material.rho), E=f(lambda e: e.material.E),
         G_s=f(lambda e: e.material.G_s), eta_v=f(lambda e: e.eta_v), eta_h=f(lambda e: e.eta_h),
@@ -163,22 +232,10 @@ def _cross(x):
     return jnp.einsum("ai,...ab,bj->...ij", _T_XZ, x, _T_YZ) - jnp.einsum("ai,...ab,bj->...ij", _T_YZ, x, _T_XZ)
 
 
-def shaft_matrices(L, idl, odl, rho, E, G_s, eta_v, eta_h, shear, rotary, gyro, hutchinson):
-    """Element matrices for arrays of elements (leading axis = element).
-
-    **Returns:** dict of (n_el, 8, 8) arrays: ``M`` (translational + rotary
-    inertia), ``K`` (bending stiffness times cos g_h), ``G`` (gyroscopic, ROSS
-    sign), ``C_v`` (internal viscous damping), ``K_v`` (its circulatory matrix per
-    unit speed, rad/s) and ``K_h`` (hysteretic circulatory matrix ``sin g_h K_c``).
-    """
-    A = jnp.pi * (odl**2 - idl**2) / 4
-    I = jnp.pi * (odl**4 - idl**4) / 64
-    nu = E / (2 * G_s) - 1
-    kappa = shear_coefficient(idl / odl, nu, hutchinson)
-    phi = shear * 12 * E * I / (kappa * G_s * A * L**2)
-    L_, p = L[:, None, None], phi[:, None, None]
+def _uniform_patterns(p, L_):
+    """Planar 4x4 patterns of the uniform element: translational mass (times
+    rho A L), rotary inertia (times rho I) and bending stiffness (times E I)."""
     one = jnp.ones_like(L_)
-
     # fmt: off
     m1 = 312 + 588 * p + 280 * p**2
     m2 = (44 + 77 * p + 35 * p**2) * L_
@@ -205,13 +262,128 @@ def shaft_matrices(L, idl, odl, rho, E, G_s, eta_v, eta_h, shear, rotary, gyro, 
         jnp.concatenate([-12 * one, -6 * L_, 12 * one, -6 * L_], -1),
         jnp.concatenate([6 * L_, (2 - p) * L_**2, -6 * L_, (4 + p) * L_**2], -1)], -2) / ((1 + p) * L_**3)
     # fmt: on
+    return mt_pattern, mr_pattern, kb_pattern
 
+
+def _uniform_planar(L, idl, odl, rho, E, G_s, nu, shear, hutchinson):
+    """Planar (n_el, 4, 4) m_t, m_r, k_b and the internal damping pattern (times eta_v L) of uniform elements."""
+    A = jnp.pi * (odl**2 - idl**2) / 4
+    I = jnp.pi * (odl**4 - idl**4) / 64
+    kappa = shear_coefficient(idl / odl, nu, hutchinson)
+    phi = shear * 12 * E * I / (kappa * G_s * A * L**2)
+    L_, p = L[:, None, None], phi[:, None, None]
+    mt_pattern, mr_pattern, kb_pattern = _uniform_patterns(p, L_)
     m_t = (rho * A * L)[:, None, None] * mt_pattern      # consistent translational mass
     m_r = (rho * I)[:, None, None] * mr_pattern           # rotary inertia
     k_b = (E * I)[:, None, None] * kb_pattern
+    return m_t, m_r, k_b, mt_pattern                      # c_t = eta_v L mt_pattern = (eta_v / rho A) m_t
+
+
+def _blocks(*rows):
+    """(n_el, 4, 4) from four rows of four (n_el, 1, 1) entries."""
+    return jnp.concatenate([jnp.concatenate(r, -1) for r in rows], -2)
+
+
+def _tapered_planar(L, idl, odl, idr, odr, rho, E, G_s, nu, shear, hutchinson):
+    """Planar (n_el, 4, 4) m_t, m_r, k_b and internal damping pattern (times eta_v L)
+    of tapered elements (Genta & Gugliotta 1988; see the module docstring)."""
+    ro, ri = odl / 2, idl / 2
+    dro, dri = (odr - odl) / 2, (idr - idl) / 2
+    A_l = jnp.pi * (odl**2 - idl**2) / 4
+    I_l = jnp.pi * (odl**4 - idl**4) / 64
+    a1 = 2 * jnp.pi * (ro * dro - ri * dri) / A_l
+    b1 = jnp.pi * (dro**2 - dri**2) / A_l
+    a2 = jnp.pi * (ro**3 * dro - ri**3 * dri) / I_l
+    b2 = 3 * jnp.pi * (ro**2 * dro**2 - ri**2 * dri**2) / (2 * I_l)
+    gm = jnp.pi * (ro * dro**3 - ri * dri**3) / I_l
+    dl = jnp.pi * (dro**4 - dri**4) / (4 * I_l)
+    A_m = A_l * (1 + a1 / 2 + b1 / 4)                               # mid-length section
+    I_m = I_l * (1 + a2 / 2 + b2 / 4 + gm / 8 + dl / 16)
+    kappa = shear_coefficient((idl + idr) / (odl + odr), nu, hutchinson)
+    phi = shear * 12 * E * I_m / (kappa * G_s * A_m * L**2)
+    e = lambda x: x[:, None, None]
+    L_, p, a1, b1, a2, b2, gm, dl = (e(x) for x in (L, phi, a1, b1, a2, b2, gm, dl))
+    p2 = p**2
+    # fmt: off
+    # translational mass, times rho A_l L / (1260 (1 + phi)^2)
+    t = lambda c0, ca, cb: (c0[0] + c0[1] * p + c0[2] * p2 + a1 * (ca[0] + ca[1] * p + ca[2] * p2)
+                            + b1 * (cb[0] + cb[1] * p + cb[2] * p2))
+    m1 = t((468, 882, 420), (108, 210, 105), (38, 78, 42))
+    m2 = t((66, 115.5, 52.5), (21, 40.5, 21), (8.5, 18, 10.5)) * L_
+    m3 = t((162, 378, 210), (81, 189, 105), (46, 111, 63))
+    m4 = t((39, 94.5, 52.5), (18, 40.5, 21), (9.5, 21, 10.5)) * L_
+    m5 = t((12, 21, 10.5), (4.5, 9, 5.25), (2, 4.5, 3)) * L_**2
+    m6 = t((39, 94.5, 52.5), (21, 54, 31.5), (12.5, 34.5, 21)) * L_
+    m7 = t((9, 21, 10.5), (4.5, 10.5, 5.25), (2.5, 6, 3)) * L_**2
+    m8 = t((468, 882, 420), (360, 672, 315), (290, 540, 252))
+    m9 = t((66, 115.5, 52.5), (45, 75, 31.5), (32.5, 52.5, 21)) * L_
+    m10 = t((12, 21, 10.5), (7.5, 12, 5.25), (5, 7.5, 3)) * L_**2
+    m_t = _blocks([m1, m2, m3, -m4], [m2, m5, m6, -m7], [m3, m6, m8, -m9], [-m4, -m7, -m9, m10])
+    m_t = m_t * e(rho * A_l * L) / (1260 * (1 + p) ** 2)
+    # rotary inertia (and gyroscopic), times rho I_l / (210 L (1 + phi)^2);
+    # bending stiffness, times E / (L^3 (1 + phi)^2): each entry is c0 + a2 c_a2 + b2 c_b2 + gamma c_g + delta c_d
+    r = lambda c0, ca, cb, cg, cd: c0 + a2 * ca + b2 * cb + gm * cg + dl * cd
+    q = lambda c: c[0] + c[1] * p + c[2] * p2                      # quadratic in phi
+    one = jnp.ones_like(L_)
+    m11 = r(252, 126, 72, 45, 30) * one
+    m12 = r(21 - 105 * p, 21 - 42 * p, 15 - 21 * p, 10.5 - 12 * p, 7.5 - 7.5 * p) * L_
+    m13 = r(21 - 105 * p, -63 * p, -(6 + 42 * p), -(7.5 + 30 * p), -(7.5 + 22.5 * p)) * L_
+    m14 = r(q((28, 35, 70)), q((7, -7, 17.5)), q((4, -7, 7)), q((2.75, -5, 3.5)), q((2, -3.5, 2))) * L_**2
+    m15 = r(q((7, 35, -35)), q((3.5, 17.5, -17.5)), q((3, 10.5, -10.5)), q((2.75, 7, -7)),
+            q((2.5, 5, -5))) * L_**2
+    m16 = r(q((28, 35, 70)), q((21, 42, 52.5)), q((18, 42, 42)), q((16.25, 40, 35)), q((15, 37.5, 30))) * L_**2
+    m_r = _blocks([m11, m12, -m11, m13], [m12, m14, -m12, -m15], [-m11, -m12, m11, -m13], [m13, -m15, -m13, m16])
+    m_r = m_r * e(rho * I_l) / (210 * L_ * (1 + p) ** 2)
+    pk = 105 * a2 + 105 * b2 + 94.5 * gm + 84 * dl
+    k1 = r(1260, 630, 504, 441, 396) * one
+    k2 = (r(630, 210, 147, 126, 114) - p * pk) * L_
+    k3 = (r(630, 420, 357, 315, 282) + p * pk) * L_
+    k4 = r(q((420, 210, 105)), q((105, 0, 52.5)), q((56, -35, 35)), q((42, -42, 26.25)), q((36, -42, 21))) * L_**2
+    k5 = r(q((210, -210, -105)), q((105, -105, -52.5)), q((91, -70, -35)), q((84, -52.5, -26.25)),
+           q((78, -42, -21))) * L_**2
+    k6 = r(q((420, 210, 105)), q((315, 210, 52.5)), q((266, 175, 35)), q((231, 147, 26.25)),
+           q((204, 126, 21))) * L_**2
+    k7 = 12 + 6 * a1 + 4 * b1
+    k8 = (6 + 3 * a1 + 2 * b1) * L_
+    k9 = (3 + 1.5 * a1 + b1) * L_**2
+    k_bend = _blocks([k1, k2, -k1, k3], [k2, k4, -k2, k5], [-k1, -k2, k1, -k3], [k3, k5, -k3, k6])
+    k_shear = _blocks([k7, k8, -k7, k8], [k8, k9, -k8, k9], [-k7, -k8, k7, -k8], [k8, k9, -k8, k9])
+    k_b = (e(I_l) / 105 * k_bend + e(I_m * phi * A_l / A_m) * k_shear) * e(E) / (L_**3 * (1 + p) ** 2)
+    # fmt: on
+    # eta_v per unit length: the uniform consistent pattern at the mid-section phi
+    return m_t, m_r, k_b, _uniform_patterns(p, L_)[0]
+
+
+def shaft_matrices(L, idl, odl, rho, E, G_s, eta_v, eta_h, shear, rotary, gyro, hutchinson,
+                   idr=None, odr=None, tapered=None):
+    """Element matrices for arrays of elements (leading axis = element).
+
+    `idr`, `odr` (right-end diameters) and the bool mask `tapered` are given
+    together (see `stack_shafts`); elements where `tapered` is False (all of them
+    when it is ``None``) use the uniform formulas, the others the tapered ones.
+    A NumPy mask selects statically: an all-uniform batch never builds the
+    tapered matrices; a mixed one builds both (both finite for every element)
+    and selects per element.
+
+    **Returns:** dict of (n_el, 8, 8) arrays: ``M`` (translational + rotary
+    inertia), ``K`` (bending stiffness times cos g_h), ``G`` (gyroscopic, ROSS
+    sign), ``C_v`` (internal viscous damping), ``K_v`` (its circulatory matrix per
+    unit speed, rad/s) and ``K_h`` (hysteretic circulatory matrix ``sin g_h K_c``).
+    """
+    nu = E / (2 * G_s) - 1
+    mask = None if tapered is None else concrete(tapered)
+    if tapered is None or (mask is not None and not mask.any()):
+        m_t, m_r, k_b, c_pattern = _uniform_planar(L, idl, odl, rho, E, G_s, nu, shear, hutchinson)
+    else:
+        parts = _tapered_planar(L, idl, odl, idr, odr, rho, E, G_s, nu, shear, hutchinson)
+        if mask is None or not mask.all():
+            uniform = _uniform_planar(L, idl, odl, rho, E, G_s, nu, shear, hutchinson)
+            sel = jnp.asarray(tapered if mask is None else mask)[:, None, None]
+            parts = [jnp.where(sel, a, b) for a, b in zip(parts, uniform)]
+        m_t, m_r, k_b, c_pattern = parts
     sin_h = eta_h / jnp.sqrt(1 + eta_h**2)
     cos_h = 1 / jnp.sqrt(1 + eta_h**2)
-    c_t = (eta_v * L)[:, None, None] * mt_pattern        # eta_v/(rho A) * m_t
+    c_t = (eta_v * L)[:, None, None] * c_pattern        # eta_v/(rho A) * m_t
     return dict(
         M=_symmetric(m_t) + rotary[:, None, None] * _symmetric(m_r),
         K=cos_h[:, None, None] * _symmetric(k_b),
