@@ -72,6 +72,23 @@ class Rotor(eqx.Module):
         self.seal_elements = tuple(seal_elements)
         self.n_nodes = n_nodes
 
+    def save(self, path) -> None:
+        """Write this rotor to a model file, ``.toml`` or ``.json`` by the suffix.
+
+        `rotorjax.load` reads it back bit for bit (format: ``rotorjax/_model_file.py``,
+        README "Model files").
+
+        **Arguments:**
+
+        - `path`: the file to write (str or `os.PathLike`); replaced atomically.
+
+        **Raises:** `ValueError` for an unknown suffix or a rotor holding traced
+        values (inside `jax.jit`, `jax.grad`, `jax.vmap`).
+        """
+        from ._model_file import save
+
+        save(self, path)
+
     @property
     def ndof(self) -> int:
         """Number of degrees of freedom, ``4 * n_nodes``."""
@@ -94,6 +111,9 @@ class Rotor(eqx.Module):
 
     @property
     def m(self):
-        """Total mass, kg (shaft plus disks)."""
-        shaft = sum(e.material.rho * jnp.pi * (e.odl**2 - e.idl**2) / 4 * e.L for e in self.shaft_elements)
+        """Total mass, kg (shaft plus disks; a tapered element is an exact hollow frustum)."""
+        shaft = sum(e.material.rho * jnp.pi * e.L / 12 * (e.odl**2 + e.odl * e.odr + e.odr**2
+                                                           - (e.idl**2 + e.idl * e.idr + e.idr**2))
+                    if e.tapered else e.material.rho * jnp.pi * (e.odl**2 - e.idl**2) / 4 * e.L
+                    for e in self.shaft_elements)
         return shaft + sum(d.m for d in self.disk_elements)
