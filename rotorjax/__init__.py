@@ -37,6 +37,8 @@ from ._analysis.critical_speeds import CriticalSpeedResults as CriticalSpeedResu
 from ._analysis.critical_speeds import critical_speeds as critical_speeds  # noqa: E402
 from ._analysis.modal import ModalResults as ModalResults  # noqa: E402
 from ._analysis.modal import modal as modal  # noqa: E402
+from ._analysis.sensitivities import SensitivityResults as SensitivityResults  # noqa: E402
+from ._analysis.sensitivities import sensitivities as sensitivities  # noqa: E402
 from ._analysis.stability import StabilityThresholdResults as StabilityThresholdResults  # noqa: E402
 from ._analysis.stability import stability_threshold as stability_threshold  # noqa: E402
 from ._analysis.unbalance import ForcedResponseResults as ForcedResponseResults  # noqa: E402

@@ -10,3 +10,4 @@ from ._nonlinear import floquet_multipliers as floquet_multipliers
 from ._nonlinear import orbits as orbits
 from ._nonlinear import poincare_maps as poincare_maps
 from ._nonlinear import spectra as spectra
+from ._sensitivity import sensitivity_chart as sensitivity_chart
