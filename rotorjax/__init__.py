@@ -81,6 +81,8 @@ from ._periodic.shooting import PeriodicResponse as PeriodicResponse  # noqa: E4
 from ._periodic.shooting import ShootingSettings as ShootingSettings  # noqa: E402
 from ._periodic.shooting import periodic_response as periodic_response  # noqa: E402
 from ._model_file import load as load  # noqa: E402
+from ._ross import from_ross as from_ross  # noqa: E402
+from ._ross import to_ross as to_ross  # noqa: E402
 from ._rotor import Rotor as Rotor  # noqa: E402
 
 __version__ = "0.1.0"
