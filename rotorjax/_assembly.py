@@ -17,7 +17,8 @@ class SystemMatrices(eqx.Module):
         M q'' + (C + speed G) q' + (K + speed K_v - s K_h) q = f
 
     - `M`: mass (shaft, disks, seal fluid inertia).
-    - `C`: damping (supports, external dampers, internal viscous ``C_v``, seals).
+    - `C`: damping (supports, external dampers, internal viscous ``C_v``, shaft
+      Rayleigh damping ``C_r``, seals).
     - `G`: gyroscopic matrix (skew), multiplied by the speed.
     - `K`: stiffness (shaft ``cos g_h K_b``, supports, linearised seals at `speed`).
     - `K_v`: circulatory matrix of internal viscous damping per unit speed.
@@ -46,9 +47,10 @@ class SystemMatrices(eqx.Module):
         return self.K + self.speed * self.K_v - hysteretic_sign * self.K_h
 
 
-def _shaft_index(n_elements: int) -> np.ndarray:
-    """(n_el, 8) global DOF indices of each element's two nodes."""
-    return np.stack([np.concatenate([node_dofs(i), node_dofs(i + 1)]) for i in range(n_elements)])
+def _shaft_index(positions) -> np.ndarray:
+    """(n_el, 8) global DOF indices of each element's two nodes, element k at
+    nodes ``positions[k]`` and ``positions[k] + 1`` (parallel layers share them)."""
+    return np.stack([np.concatenate([node_dofs(n), node_dofs(n + 1)]) for n in positions])
 
 
 def _scatter(target, index, blocks):
@@ -72,10 +74,12 @@ def assemble(rotor, speed=0.0, include_seals=True) -> SystemMatrices:
     speed = jnp.asarray(speed, dtype=float)
     n = rotor.ndof
     zeros = jnp.zeros((n, n))
-    idx = _shaft_index(len(rotor.shaft_elements))
+    idx = _shaft_index([e.n for e in rotor.shaft_elements])
     el = shaft_matrices(**stack_shafts(rotor.shaft_elements))
     M, K, G = (_scatter(zeros, idx, el[k]) for k in ("M", "K", "G"))
     C, K_v, K_h = (_scatter(zeros, idx, el[k]) for k in ("C_v", "K_v", "K_h"))
+    if "C_r" in el:  # shaft Rayleigh damping (absent when no element has any)
+        C = _scatter(C, idx, el["C_r"])
     for d in rotor.disk_elements:
         dm, dg = d.matrices()
         i = node_dofs(d.n)

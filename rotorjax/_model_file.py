@@ -14,7 +14,7 @@ structure::
     E = 211000000000.0
     G_s = 81200000000.0
 
-    [[shaft]]                        # element i joins nodes i and i + 1, in file order
+    [[shaft]]                        # consecutive in file order (optional n: layers)
     L = 0.25
     idl = 0.0
     odl = 0.05
@@ -39,9 +39,13 @@ structure::
     ...
 
 **Rules.** SI units throughout (m, kg, Pa, N/m, N s/m, rad/s). Nodes count from
-0; ``[[shaft]]`` tables come left to right and element ``i`` joins nodes ``i``
-and ``i + 1``, so ``n`` of a disk, bearing or seal must be below the number of
-shaft elements plus one. Keys are the constructors' argument names:
+0; ``[[shaft]]`` tables come left to right and, without ``n``, element ``i``
+joins nodes ``i`` and ``i + 1``. An optional ``n`` (the element's left node)
+places parallel shaft layers: tables with the same ``n`` are layers between
+nodes ``n`` and ``n + 1`` (`Rotor`'s rules: non-decreasing ``n`` from 0, no
+gaps, equal ``L`` per position; a table without ``n`` follows the previous
+one). ``n`` of a disk, bearing or seal must be a shaft node (below the last
+shaft element's ``n`` plus 2). Keys are the constructors' argument names:
 
 - ``[[materials]]``: ``name``, ``rho`` and two of ``E``, ``G_s``, ``Poisson``
   (`Material`; saved files hold ``E`` and ``G_s`` exactly as the material does).
@@ -50,7 +54,9 @@ shaft elements plus one. Keys are the constructors' argument names:
   ``name``.
 - ``[[shaft]]``: ``L``, ``idl``, ``odl``, ``material`` (a material's id) required;
   ``idr``, ``odr`` (right-end diameters of a tapered element; written only for
-  tapered elements), ``eta_v``, ``eta_h``, ``shear_effects``, ``rotary_inertia``,
+  tapered elements), ``n`` (written, for every element, only for a rotor with
+  parallel layers), ``eta_v``, ``eta_h``, ``alpha``, ``beta`` (Rayleigh damping;
+  written only when non-zero), ``shear_effects``, ``rotary_inertia``,
   ``gyroscopic``, ``shear_method_calc``, ``tag`` optional (`ShaftElement`).
 - ``[[disk]]``: ``n``, ``m``, ``Id``, ``Ip``, optional ``tag`` (`DiskElement`).
 - ``[[bearing]]``: ``n``, ``kxx``, ``cxx`` required; ``kxy``, ``kyx``, ``kyy``,
@@ -104,7 +110,7 @@ from ._elements.disk import DiskElement
 from ._elements.seal import BlackChildsSeal, MuszynskaSeal
 from ._elements.shaft import ShaftElement
 from ._material import Material
-from ._rotor import Rotor
+from ._rotor import Rotor, number_shafts
 
 FORMAT = "rotorjax-model"
 SCHEMA_VERSION = 1
@@ -117,8 +123,9 @@ _TAG = dict(tag=(_STR, False))
 
 _MATERIAL = dict(name=(_STR, True), id=(_STR, False), rho=(_NUM, True), E=(_NUM, False),
                  G_s=(_NUM, False), Poisson=(_NUM, False))
-_SHAFT = dict(L=(_NUM, True), idl=(_NUM, True), odl=(_NUM, True), material=(_STR, True),
+_SHAFT = dict(n=(_INT, False), L=(_NUM, True), idl=(_NUM, True), odl=(_NUM, True), material=(_STR, True),
               idr=(_NUM, False), odr=(_NUM, False), eta_v=(_NUM, False), eta_h=(_NUM, False),
+              alpha=(_NUM, False), beta=(_NUM, False),
               shear_effects=(_BOOL, False), rotary_inertia=(_BOOL, False), gyroscopic=(_BOOL, False),
               shear_method_calc=(_STR, False), **_TAG)
 _DISK = dict(n=(_INT, True), m=(_NUM, True), Id=(_NUM, True), Ip=(_NUM, True), **_TAG)
@@ -296,7 +303,7 @@ def _materials(path, tables):
     return out
 
 
-def _shaft(where, table, materials, i):
+def _shaft(where, table, materials):
     f = _fields(where, table, _SHAFT)
     name = f["material"]
     if name not in materials:
@@ -309,13 +316,13 @@ def _shaft(where, table, materials, i):
     if tapered and "idr" not in inspect.signature(ShaftElement).parameters:
         raise where.bad(tapered[0], f[tapered[0]], "needs tapered shafts, which this rotorjax lacks",
                         "upgrade rotorjax or remove idr/odr")
-    return where.build(ShaftElement, dict(f, n=i))
+    return where.build(ShaftElement, f)  # n absent: None, Rotor numbers it
 
 
 def _node(where, f, n_nodes):
     if f["n"] >= n_nodes:
         raise where.bad("n", f["n"], "is past the shaft",
-                        f"the {n_nodes - 1} shaft elements give nodes 0..{n_nodes - 1}: use one of those "
+                        f"the [[shaft]] elements give nodes 0..{n_nodes - 1}: use one of those "
                         "or add [[shaft]] elements")
     return f
 
@@ -360,8 +367,11 @@ def _rotor(path, data):
     if not sections["shaft"]:
         raise _Where(path).bad("shaft", [], "is empty", "give at least one [[shaft]] element")
     materials = _materials(path, sections["materials"])
-    shaft = [_shaft(_Where(path, f"shaft[{i}]"), t, materials, i) for i, t in enumerate(sections["shaft"])]
-    n_nodes = len(shaft) + 1
+    shaft = [_shaft(_Where(path, f"shaft[{i}]"), t, materials) for i, t in enumerate(sections["shaft"])]
+    try:
+        shaft, n_nodes = number_shafts(shaft)
+    except ValueError as err:
+        raise ValueError(f"{path}: {err}".replace("Rotor.shaft_elements[", "shaft[")) from err
     disks = [_disk(_Where(path, f"disk[{i}]"), t, n_nodes) for i, t in enumerate(sections["disk"])]
     bearings = [_bearing(_Where(path, f"bearing[{i}]"), t, n_nodes) for i, t in enumerate(sections["bearing"])]
     seals = [_seal(_Where(path, f"seal[{i}]"), t, n_nodes) for i, t in enumerate(sections["seal"])]
@@ -375,8 +385,9 @@ def load(path) -> Rotor:
     """Load a rotor from a model file written by `Rotor.save` (or by hand).
 
     The format is documented in ``rotorjax/_model_file.py`` and the README
-    ("Model files"): SI units, nodes from 0, shaft element ``i`` joins nodes
-    ``i`` and ``i + 1``, missing optional keys take the constructors' defaults.
+    ("Model files"): SI units, nodes from 0, shaft elements consecutive in file
+    order unless they give ``n`` (parallel layers), missing optional keys take
+    the constructors' defaults.
 
     **Arguments:**
 
@@ -441,14 +452,18 @@ def _material_tables(rotor):
     return tables, ids
 
 
-def _shaft_table(e, i, ids):
+def _shaft_table(e, i, ids, layered):
     where = f"shaft[{i}]"
-    t = {k: _value(where, k, getattr(e, k)) for k in ("L", "idl", "odl")}
+    t = dict(n=e.n) if layered else {}
+    t.update({k: _value(where, k, getattr(e, k)) for k in ("L", "idl", "odl")})
     t["material"] = ids[(e.material.name, _bits(e.material))]
     if getattr(e, "tapered", False):
         t.update(idr=_value(where, "idr", e.idr), odr=_value(where, "odr", e.odr))
-    t.update(eta_v=_value(where, "eta_v", e.eta_v), eta_h=_value(where, "eta_h", e.eta_h),
-             shear_effects=e.shear_effects, rotary_inertia=e.rotary_inertia, gyroscopic=e.gyroscopic,
+    t.update(eta_v=_value(where, "eta_v", e.eta_v), eta_h=_value(where, "eta_h", e.eta_h))
+    for k in ("alpha", "beta"):  # None (a zero) is left out
+        if getattr(e, k, None) is not None:
+            t[k] = _value(where, k, getattr(e, k))
+    t.update(shear_effects=e.shear_effects, rotary_inertia=e.rotary_inertia, gyroscopic=e.gyroscopic,
              shear_method_calc=e.shear_method_calc)
     return _tagged(t, e, where)
 
@@ -501,8 +516,9 @@ def _tables(rotor):
         raise ValueError("Rotor.save: the rotor holds traced values (it is inside jax.jit, grad or vmap); "
                          "fix: save a concrete rotor, outside the transformation")
     materials, ids = _material_tables(rotor)
+    layered = any(e.n != i for i, e in enumerate(rotor.shaft_elements))  # parallel layers: write n
     data = dict(format=FORMAT, schema_version=SCHEMA_VERSION, materials=materials,
-                shaft=[_shaft_table(e, i, ids) for i, e in enumerate(rotor.shaft_elements)])
+                shaft=[_shaft_table(e, i, ids, layered) for i, e in enumerate(rotor.shaft_elements)])
     for name, elements, table in (("disk", rotor.disk_elements, _disk_table),
                                   ("bearing", rotor.bearing_elements, _bearing_table),
                                   ("seal", rotor.seal_elements, _seal_table)):

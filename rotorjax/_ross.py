@@ -7,13 +7,17 @@ rotor, entry for entry. ROSS's axial and torsional DOFs are uncoupled from the
 lateral ones for every element converted here and are dropped. ROSS is imported
 inside the functions only (the optional extra ``pip install "rotorjax[ross]"``).
 
-**What converts (`from_ross`).** A `ross.Rotor` with one shaft of consecutive
-elements ``n = 0, 1, ..., N-1`` (one element per position) and:
+**What converts (`from_ross`).** A `ross.Rotor` with one shaft whose elements
+cover the positions ``n = 0, 1, ..., N-1`` in order, one element or several
+parallel layers (elements sharing an ``n`` and their length, e.g. the sleeves
+of ``compressor_example``; their matrices add in both codes) per position, and:
 
-- `ross.ShaftElement` -> `ShaftElement`: L, idl, odl, material (rho, E, G_s,
-  name), shear_effects, rotary_inertia, gyroscopic, shear_method_calc, tag. An
-  element with ``idl != idr`` or ``odl != odr`` becomes a tapered element (the
-  same Genta & Gugliotta conical element as ROSS), a uniform one a uniform one.
+- `ross.ShaftElement` -> `ShaftElement`: n, L, idl, odl, material (rho, E,
+  G_s, name), shear_effects, rotary_inertia, gyroscopic, shear_method_calc,
+  Rayleigh damping ``alpha``, ``beta`` (``C = alpha M + beta K``, the same
+  element matrices in both codes), tag. An element with ``idl != idr`` or
+  ``odl != odr`` becomes a tapered element (the same Genta & Gugliotta conical
+  element as ROSS), a uniform one a uniform one.
 - `ross.DiskElement` (m, Id, Ip) -> `DiskElement(n, m, Id, Ip)`.
 - `ross.PointMass` on a shaft node with ``mx == my`` -> `DiskElement` with
   ``Id = Ip = 0`` (``mz`` is axial and dropped). ROSS 2.3 itself gives such a
@@ -43,11 +47,11 @@ the tabulated range the converted bearing follows `extrapolation`: ``"raise"``
 ``"hold"``. Constant-coefficient bearings stay constant.
 
 **What raises.** `ValueError` for a structure rotorjax cannot hold: parallel
-shaft layers (several elements at one ``n``, as in ``compressor_example``), a
-gap or a second shaft (`ross.CoAxialRotor`), an element or ``n_link`` on a node
-off the shaft (support systems). `NotImplementedError` for content without a
-rotorjax equivalent: shaft Rayleigh damping (``alpha``, ``beta``), axial force
-or torque (geometric stiffness), ROSS's ``"hutchinson"`` shear coefficient
+layers of different lengths (ROSS then takes the shortest for the node
+positions), a gap or a second shaft (`ross.CoAxialRotor`), an element or
+``n_link`` on a node off the shaft (support systems). `NotImplementedError`
+for content without a rotorjax equivalent: axial force or torque (geometric
+stiffness), ROSS's ``"hutchinson"`` shear coefficient
 (ROSS 2.3's formula lacks a factor (1 + nu); rotorjax's ``"hutchinson"`` is
 the corrected one, a different model), `CouplingElement`, `GearElement` and
 `MultiRotor`, `MagneticBearingElement` (its table is the linearised actuator
@@ -57,7 +61,8 @@ element class not listed above. All problems of a rotor are reported at once,
 each naming the element (class, list and index, tag, node) and the reason; the
 exception type is that of the first one.
 
-**`to_ross`** is the inverse for shafts (uniform and tapered), disks and
+**`to_ross`** is the inverse for shafts (uniform and tapered, parallel layers,
+Rayleigh damping), disks and
 bearings (`ross.BearingElement`; a table keeps rotorjax's linear interpolation,
 installed as the element's interpolants: ``"hold"`` holds the end values,
 ``"raise"`` gives NaN outside the table, since ROSS evaluates some matrices at
@@ -73,12 +78,13 @@ without spaces (spaces become ``_``). The installed linear interpolants live in
 memory only: ROSS's ``save``/``load`` rebuild its smoothing splines.
 
 **Validated** (``tests/test_ross_interop.py``): ``rotor_example``,
-``rotor_example_6dof``, a ``ross.stochastic.st_rotor_example`` rotor and a
+``rotor_example_6dof``, ``compressor_example`` (parallel layers, tabulated
+bearings and seals, compared at table speeds), ``rotor_example_with_damping``
+(shaft Rayleigh damping), a ``ross.stochastic.st_rotor_example`` rotor and a
 tapered rotor with tabulated bearing, seal and ``CylindricalBearing``
 coefficients give ROSS's lateral natural frequencies, log decs and unbalance
-response to 1e-6 (observed ~1e-12), and ``to_ross(from_ross(r))`` ROSS's own
-eigenvalues; ``compressor_example``, ``coaxrotor_example``,
-``rotor_example_with_damping``, ``rotor_amb_example`` and
+response to 1e-6, and ``to_ross(from_ross(r))`` ROSS's own eigenvalues;
+``coaxrotor_example``, ``rotor_amb_example`` (magnetic bearings) and
 ``two_shaft_rotor_example`` raise naming their elements.
 """
 
@@ -97,12 +103,10 @@ _WHY = dict(
     coaxial="a rotor of several coaxial shafts; rotorjax models one shaft",
     gears="shafts coupled by gears; rotorjax models one shaft and has no gear element",
     subclass="a ROSS Rotor subclass not reviewed for conversion",
-    parallel="shares its node n with the element before it: parallel shaft layers are not modelled "
-             "(rotorjax: one element per position)",
-    gap="a gap or a second shaft (rotorjax: one shaft of consecutive elements)",
+    layer_length="is a parallel layer of another length; rotorjax needs the layers at one position to have "
+                 "the same L",
+    gap="a gap, a second shaft or elements out of order (rotorjax: one shaft, its positions in order)",
     shaft_class="no rotorjax equivalent (rotorjax has ShaftElement only)",
-    rayleigh="(C = alpha M + beta K) has no rotorjax equivalent (rotorjax's internal damping eta_v, eta_h "
-             "acts in the rotating frame)",
     prestress="(geometric stiffness) are not modelled in rotorjax",
     hutchinson="shear_method_calc='hutchinson' in ROSS 2.3 lacks a factor (1 + Poisson); rotorjax's "
                "'hutchinson' is the corrected coefficient, a different model (use 'cowper')",
@@ -224,29 +228,30 @@ def _check_rotor_class(rs, rotor, problems):
 
 
 def _convert_shafts(rs, elements, problems):
-    """The converted elements and the shaft's node count."""
-    out, expected, prev = [], 0, None
+    """The converted elements (parallel layers keep their shared n) and the shaft's node count."""
+    out, expected, first = [], 0, {}  # first: position -> (index, element) of its first layer
     for i, sh in enumerate(elements):
         name = _name(sh, "shaft_elements", i)
-        if prev is not None and sh.n == prev.n:
-            problems.add(ValueError, name, _WHY["parallel"])
-            continue
-        if sh.n != expected:
+        layer = sh.n in first and sh.n == expected - 1
+        if not layer and sh.n != expected:
             problems.add(ValueError, name, f"starts at node {sh.n}, the shaft so far ends at node {expected}: "
                                            + _WHY["gap"])
+        elif layer and sh.L != first[sh.n][1].L:
+            j, other = first[sh.n]
+            problems.add(ValueError, name, f"L={sh.L} at n={sh.n}, where {_name(other, 'shaft_elements', j)} "
+                                           f"has L={other.L}: " + _WHY["layer_length"])
         elif type(sh) is not rs.ShaftElement:
             problems.add(NotImplementedError, name, _WHY["shaft_class"])
         elif _shaft_content_ok(sh, name, problems):
             out.append(_shaft(sh))
-        prev, expected = sh, sh.n + 1
+        if not layer:  # a new position (or the restart after a gap)
+            first[sh.n] = (i, sh)
+        expected = sh.n + 1
     return out, expected + 1
 
 
 def _shaft_content_ok(sh, name, problems):
     before = problems.count
-    if sh.alpha != 0 or sh.beta != 0:
-        problems.add(NotImplementedError, name, f"proportional damping alpha={sh.alpha}, beta={sh.beta} "
-                                                + _WHY["rayleigh"])
     if np.any(np.asarray(sh.axial_force) != 0) or np.any(np.asarray(sh.torque) != 0):
         problems.add(NotImplementedError, name, f"axial_force={sh.axial_force}, torque={sh.torque} "
                                                 + _WHY["prestress"])
@@ -260,9 +265,9 @@ def _shaft(sh):
 
     method = sh.shear_method_calc if sh.shear_method_calc in SHEAR_METHODS else "cowper"  # unused without shear
     ends = dict(idr=sh.idr, odr=sh.odr) if (sh.idl != sh.idr or sh.odl != sh.odr) else {}
-    return ShaftElement(sh.L, sh.idl, sh.odl, _material(sh.material), shear_effects=sh.shear_effects,
+    return ShaftElement(sh.L, sh.idl, sh.odl, _material(sh.material), n=sh.n, shear_effects=sh.shear_effects,
                         rotary_inertia=sh.rotary_inertia, gyroscopic=sh.gyroscopic, shear_method_calc=method,
-                        tag=sh.tag, **ends)
+                        tag=sh.tag, alpha=sh.alpha, beta=sh.beta, **ends)
 
 
 def _material(mat):
@@ -457,9 +462,11 @@ def _export_shaft(rs, sh, i, problems):
     mat = sh.material
     material = rs.Material(name=mat.name.replace(" ", "_"), rho=float(mat.rho), E=float(mat.E), G_s=float(mat.G_s))
     ends = dict(idr=float(sh.idr), odr=float(sh.odr)) if sh.tapered else {}
-    return rs.ShaftElement(float(sh.L), float(sh.idl), float(sh.odl), material=material, n=i,
+    rayleigh = {k: float(getattr(sh, k)) for k in ("alpha", "beta") if getattr(sh, k) is not None}
+    return rs.ShaftElement(float(sh.L), float(sh.idl), float(sh.odl), material=material, n=sh.n,
                            shear_effects=sh.shear_effects, rotary_inertia=sh.rotary_inertia,
-                           gyroscopic=sh.gyroscopic, shear_method_calc=sh.shear_method_calc, tag=sh.tag, **ends)
+                           gyroscopic=sh.gyroscopic, shear_method_calc=sh.shear_method_calc, tag=sh.tag,
+                           **rayleigh, **ends)
 
 
 def _export_bearing(rs, b):

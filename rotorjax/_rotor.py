@@ -4,6 +4,7 @@ import dataclasses
 
 import equinox as eqx
 import jax.numpy as jnp
+import numpy as np
 
 from ._checks import concrete
 from ._dofs import DOF_PER_NODE
@@ -15,23 +16,42 @@ from ._elements.shaft import ShaftElement
 class Rotor(eqx.Module):
     """A rotor: shaft elements in a line, rigid disks, linear supports and seals.
 
-    Nodes are numbered 0..N-1 from left to right; shaft element ``i`` joins nodes
-    ``i`` and ``i + 1``. The model is an immutable pytree: every physical value
+    Nodes are numbered 0..N-1 from left to right; a shaft element with ``n = k``
+    joins nodes ``k`` and ``k + 1`` (position ``k``). Without explicit ``n`` the
+    elements are consecutive: element ``i`` joins nodes ``i`` and ``i + 1``.
+
+    **Parallel shaft layers.** Several elements with the same ``n`` are layers
+    between nodes ``n`` and ``n + 1`` (e.g. a sleeve shrunk over the shaft, as
+    in ROSS's ``compressor_example``): their matrices add, as in ROSS. The rules:
+
+    - `shaft_elements` are given in non-decreasing ``n``, starting at 0, with
+      every position ``0..N-2`` covered (no gaps);
+    - an element with ``n=None`` takes the position after the previous
+      element's (0 for the first one), so all-``None`` is the consecutive shaft
+      and a layer needs an explicit ``n`` equal to its predecessor's;
+    - the layers at one position have the same length ``L`` (checked for
+      concrete values); `nodes_pos` uses the first layer's.
+
+    ``N = n_nodes = (last element's n) + 2``. The stored elements all carry
+    their ``n``. The model is an immutable pytree: every physical value
     (lengths, diameters, masses, support coefficients, damping) is a JAX array
     leaf that can be traced by `jax.grad`, `jax.jacfwd` and `jax.vmap`; the
     topology (node count, element kinds, node indices) is static.
 
     **Arguments:**
 
-    - `shaft_elements`: sequence of `ShaftElement`, left to right.
+    - `shaft_elements`: sequence of `ShaftElement`, left to right (layers at one
+      position next to each other).
     - `disk_elements`: sequence of `DiskElement`.
     - `bearing_elements`: sequence of `BearingElement` (supports and external
       dampers; several at one node add up).
     - `seal_elements`: sequence of seal elements (e.g. `MuszynskaSeal`); the
       linear analyses use their linearisation about the centred position.
 
-    **Raises:** `ValueError` for an empty shaft, element node numbers that are
-    not consecutive, or a disk/bearing/seal node outside ``0..N-1``.
+    **Raises:** `ValueError` for an empty shaft, a shaft element whose ``n`` is
+    below its predecessor's or leaves a gap (the message names the element and
+    the missing span), layers at one position with different ``L`` (naming
+    both), or a disk/bearing/seal node outside ``0..N-1``.
     """
 
     shaft_elements: tuple
@@ -41,20 +61,7 @@ class Rotor(eqx.Module):
     n_nodes: int = eqx.field(static=True)
 
     def __init__(self, shaft_elements, disk_elements=(), bearing_elements=(), seal_elements=()):
-        shaft_elements = tuple(shaft_elements)
-        if not shaft_elements:
-            raise ValueError("Rotor.shaft_elements=() is invalid: give at least one ShaftElement")
-        numbered = []
-        for i, el in enumerate(shaft_elements):
-            if not isinstance(el, ShaftElement):
-                raise ValueError(f"Rotor.shaft_elements[{i}]={type(el).__name__} is invalid: "
-                                 "pass ShaftElement objects")
-            if el.n is not None and el.n != i:
-                raise ValueError(
-                    f"Rotor.shaft_elements[{i}].n={el.n} is invalid: elements must be given left to "
-                    f"right with consecutive nodes, so element {i} must have n={i} (or n=None)")
-            numbered.append(el if el.n == i else dataclasses.replace(el, n=i))
-        n_nodes = len(shaft_elements) + 1
+        numbered, n_nodes = number_shafts(shaft_elements)
         for field, items, kind in (("disk_elements", disk_elements, DiskElement),
                                    ("bearing_elements", bearing_elements, BearingElement),
                                    ("seal_elements", seal_elements, None)):
@@ -95,9 +102,16 @@ class Rotor(eqx.Module):
         return DOF_PER_NODE * self.n_nodes
 
     @property
+    def has_layers(self) -> bool:
+        """True when some position holds several (parallel) shaft elements."""
+        return len(self.shaft_elements) != self.n_nodes - 1
+
+    @property
     def nodes_pos(self):
-        """Axial position of every node, m (node 0 at z = 0)."""
-        L = jnp.stack([e.L for e in self.shaft_elements])
+        """Axial position of every node, m (node 0 at z = 0); one length per
+        position (its first layer's)."""
+        els = self.shaft_elements
+        L = jnp.stack([e.L for k, e in enumerate(els) if k == 0 or e.n != els[k - 1].n])
         return jnp.concatenate([jnp.zeros(1), jnp.cumsum(L)])
 
     @property
@@ -117,3 +131,49 @@ class Rotor(eqx.Module):
                     if e.tapered else e.material.rho * jnp.pi * (e.odl**2 - e.idl**2) / 4 * e.L
                     for e in self.shaft_elements)
         return shaft + sum(d.m for d in self.disk_elements)
+
+
+def _at(i, el, field=None, value=None):
+    """``Rotor.shaft_elements[i].field=value (tag 't')`` for messages."""
+    tag = "" if el.tag is None else f" (tag {el.tag!r})"
+    what = "" if field is None else f".{field}={value!r}"
+    return f"Rotor.shaft_elements[{i}]{what}{tag}"
+
+
+def number_shafts(shaft_elements):
+    """``(elements with their n set, n_nodes)``, checked against the rules of
+    `Rotor` (non-decreasing ``n`` from 0, no gaps, equal ``L`` per position);
+    ``ValueError`` naming the element(s) otherwise."""
+    shaft_elements = tuple(shaft_elements)
+    if not shaft_elements:
+        raise ValueError("Rotor.shaft_elements=() is invalid: give at least one ShaftElement")
+    numbered = []
+    for i, el in enumerate(shaft_elements):
+        if not isinstance(el, ShaftElement):
+            raise ValueError(f"Rotor.shaft_elements[{i}]={type(el).__name__} is invalid: "
+                             "pass ShaftElement objects")
+        prev = numbered[-1] if numbered else None
+        n = (0 if prev is None else prev.n + 1) if el.n is None else el.n
+        if prev is None and n != 0:
+            raise ValueError(
+                f"{_at(i, el, 'n', n)} is invalid: the shaft starts at node 0, so the span of nodes "
+                f"0..{n} has no element; give the first element n=0 (or n=None)")
+        if prev is not None and n < prev.n:
+            raise ValueError(
+                f"{_at(i, el, 'n', n)} is invalid: it is below {_at(i - 1, prev, 'n', prev.n)}; give the "
+                "elements left to right in non-decreasing n (the layers at one position together)")
+        if prev is not None and n > prev.n + 1:
+            raise ValueError(
+                f"{_at(i, el, 'n', n)} is invalid: {_at(i - 1, prev, 'n', prev.n)} ends at node {prev.n + 1}, "
+                f"so the span of nodes {prev.n + 1}..{n} has no element (a gap: positions must be "
+                f"consecutive); give n={prev.n + 1} or add the missing elements")
+        if prev is not None and n == prev.n:
+            first = next(k for k in range(i) if numbered[k].n == n)
+            a, b = concrete(numbered[first].L), concrete(el.L)
+            if a is not None and b is not None and not np.array_equal(a, b):
+                raise ValueError(
+                    f"{_at(i, el, 'L', b.item())} is invalid: it is a parallel layer at n={n} with "
+                    f"{_at(first, numbered[first], 'L', a.item())}; the layers at one position must have "
+                    "the same length")
+        numbered.append(el if el.n == n else dataclasses.replace(el, n=n))
+    return tuple(numbered), numbered[-1].n + 2

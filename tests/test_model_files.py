@@ -66,6 +66,8 @@ def shafts(draw, mats):
     kw = dict(shear_effects=draw(st.booleans()), rotary_inertia=draw(st.booleans()),
               gyroscopic=draw(st.booleans()), shear_method_calc=draw(st.sampled_from(["cowper", "hutchinson"])),
               eta_v=draw(floats(0, 5e3)), eta_h=draw(floats(0, 1e-2)), tag=draw(tags))
+    if draw(st.booleans()):  # Rayleigh damping (a zero is stored as None, and not written)
+        kw.update(alpha=draw(st.sampled_from([0.0, 3.5]) | floats(0, 50)), beta=draw(floats(0, 1e-4)))
     if TAPERED and draw(st.booleans()):
         odr = draw(floats(0.01, 0.3))
         kw.update(idr=odr * draw(floats(0, 0.9)), odr=odr)
@@ -107,7 +109,13 @@ def seals(draw, n_nodes):
 def rotors(draw):
     mats = draw(st.lists(materials(), min_size=1, max_size=3))
     shaft = draw(st.lists(shafts(mats), min_size=1, max_size=4))
-    nn = len(shaft) + 1
+    if draw(st.booleans()):  # a parallel layer (same n, same L) after element k; the rest follow it
+        k = draw(st.integers(0, len(shaft) - 1))
+        odl = draw(floats(0.01, 0.3))
+        layer = ShaftElement(shaft[k].L, odl * draw(floats(0, 0.9)), odl, draw(st.sampled_from(mats)), n=k,
+                             tag=draw(tags))
+        shaft.insert(k + 1, layer)
+    nn = sum(e.n is None for e in shaft) + 1
     disks = [DiskElement(draw(st.integers(0, nn - 1)), draw(floats(0, 100)), draw(floats(0, 10)),
                          draw(floats(0, 10)), tag=draw(tags)) for _ in range(draw(st.integers(0, 2)))]
     return rj.Rotor(shaft, disks, draw(st.lists(bearings(nn), max_size=3)), draw(st.lists(seals(nn), max_size=2)))
@@ -136,6 +144,47 @@ def test_round_trip_tapered(suffix):
     loaded = round_trip(rotor, suffix)
     assert_identical(loaded, rotor)
     assert loaded.shaft_elements[0].tapered and not loaded.shaft_elements[1].tapered
+
+
+@pytest.mark.parametrize("suffix", FORMATS)
+def test_round_trip_layers_and_rayleigh_damping(suffix, tmp_path):
+    steel, alloy = rj.examples.steel(), Material(4430.0, E=1.14e11, Poisson=0.34, name="alloy")
+    shaft = [ShaftElement(0.2, 0.0, 0.05, steel, alpha=2.5, beta=1e-5),
+             ShaftElement(0.2, 0.0, 0.05, steel, tag="core"),
+             ShaftElement(0.2, 0.05, 0.09, alloy, n=1, beta=3e-6, tag="sleeve"),
+             ShaftElement(0.2, 0.0, 0.05, steel)]
+    rotor = rj.Rotor(shaft, [DiskElement(3, 5.0, 0.01, 0.02)],
+                     [BearingElement(0, kxx=1e6, cxx=0.0), BearingElement(3, kxx=1e6, cxx=0.0)])
+    assert rotor.has_layers and rotor.n_nodes == 4
+    loaded = round_trip(rotor, suffix)
+    assert_identical(loaded, rotor)
+    assert [e.n for e in loaded.shaft_elements] == [0, 1, 1, 2]
+    rotor.save(tmp_path / f"r{suffix}")
+    text = (tmp_path / f"r{suffix}").read_text()
+    data = json.loads(text) if suffix == ".json" else tomllib.loads(text)
+    assert [t["n"] for t in data["shaft"]] == [0, 1, 1, 2]
+    assert [(t.get("alpha"), t.get("beta")) for t in data["shaft"]] == [(2.5, 1e-5), (None, None), (None, 3e-6),
+                                                                       (None, None)]
+    # Without layers no n is written, so files of consecutive shafts stay as they were.
+    plain = rj.examples.rotor_example()
+    plain.save(tmp_path / f"p{suffix}")
+    text = (tmp_path / f"p{suffix}").read_text()
+    data = json.loads(text) if suffix == ".json" else tomllib.loads(text)
+    assert not any(k in t for t in data["shaft"] for k in ("n", "alpha", "beta"))
+
+
+def test_bad_layers_in_a_file(tmp_path):
+    data = base()
+    data["shaft"][2]["n"] = 3  # a gap: no element spans nodes 2..3
+    path = tmp_path / "gap.toml"
+    path.write_text(tomli_w.dumps(data))
+    with pytest.raises(ValueError, match=r"gap\.toml: shaft\[2\]\.n=3 is invalid.*nodes 2\.\.3"):
+        rj.load(path)
+    data = base()
+    data["shaft"][1] |= dict(n=0, L=0.3)
+    path.write_text(tomli_w.dumps(data))
+    with pytest.raises(ValueError, match=r"shaft\[1\]\.L=0\.3 is invalid.*shaft\[0\]\.L=0\.25"):
+        rj.load(path)
 
 
 def test_json_and_toml_hold_the_same_structure(tmp_path):

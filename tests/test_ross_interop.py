@@ -5,13 +5,19 @@ frequencies, log decs and unbalance response against ROSS's own results) or
 shown to raise an error that names the offending element:
 
 - converted: ``rotor_example``, ``rotor_example_6dof`` (its kzz is axial and
-  dropped), a random rotor of ``ross.stochastic.st_rotor_example``, and a
-  tapered rotor built here with tabulated bearing/seal coefficients and a
-  ``CylindricalBearing``;
-- raising: ``compressor_example`` (parallel shaft layers), ``coaxrotor_example``
-  (second shaft, n_link support masses), ``rotor_example_with_damping`` and
-  ``rotor_amb_example`` (shaft Rayleigh damping; magnetic bearings),
+  dropped), ``compressor_example`` (parallel shaft layers, tabulated bearings
+  and seals), ``rotor_example_with_damping`` (shaft Rayleigh damping), a random
+  rotor of ``ross.stochastic.st_rotor_example``, and a tapered rotor built here
+  with tabulated bearing/seal coefficients and a ``CylindricalBearing``;
+- raising: ``coaxrotor_example`` (second shaft, n_link support masses),
+  ``rotor_amb_example`` (magnetic bearings),
   ``multi_rotor.two_shaft_rotor_example`` (gears).
+
+``compressor_example``'s bearings and seals are tables that ROSS interpolates
+with a smoothing spline and rotorjax linearly; it is converted with
+``bearing_speeds`` = the compared speeds, so both codes hold the same
+coefficients there (``rotorjax._ross``, "Bearing tables"). Its 91 elements
+make every analysis a larger compilation, so it is compared at two speeds.
 
 ROSS eigenvalues come from ``Rotor._eigen(speed, sparse=False)``: that is what
 ``run_modal(speed, sparse=False)`` returns as ``evalues`` (ROSS 2.3
@@ -54,6 +60,8 @@ NUM_MODES = 8                                      # one value: one compilation 
 SPEEDS = (0.0, 400.0, 1000.0)                      # rad/s, modal comparison
 UNBALANCE_SPEEDS = np.linspace(10.0, 1000.0, 8)    # rad/s, same count as TABLE_SPEEDS
 TABLE_SPEEDS = np.linspace(100.0, 800.0, 8)        # rad/s, the built rotor's bearing tables
+# rad/s: compressor_example's comparison speeds, inside all of its bearing and seal tables
+COMPRESSOR_SPEEDS = np.array([523.5987755982989, 942.4777960769379])
 UNBALANCE = dict(node=2, magnitude=1e-3, phase=0.3)  # kg m, rad
 ROSS_DOF = 6
 ROSS_LATERAL = np.array([0, 1, 3, 4])              # x, y, alpha, beta inside ROSS's 6 DOF per node
@@ -112,11 +120,15 @@ def _st_rotor():
     return next(iter(srs.st_rotor_example()))
 
 
+# name: (build, modal speeds, unbalance speeds, from_ross keywords)
 CONVERTIBLE = {
-    "rotor_example": (rs.rotor_example, SPEEDS, UNBALANCE_SPEEDS),
-    "rotor_example_6dof": (rs.rotor_example_6dof, SPEEDS, UNBALANCE_SPEEDS),
-    "st_rotor_example": (_st_rotor, SPEEDS, UNBALANCE_SPEEDS),
-    "tapered_tables": (_tapered_ross_rotor, tuple(TABLE_SPEEDS[[0, 3, 7]]), TABLE_SPEEDS),
+    "rotor_example": (rs.rotor_example, SPEEDS, UNBALANCE_SPEEDS, {}),
+    "rotor_example_6dof": (rs.rotor_example_6dof, SPEEDS, UNBALANCE_SPEEDS, {}),
+    "st_rotor_example": (_st_rotor, SPEEDS, UNBALANCE_SPEEDS, {}),
+    "tapered_tables": (_tapered_ross_rotor, tuple(TABLE_SPEEDS[[0, 3, 7]]), TABLE_SPEEDS, {}),
+    "compressor_example": (rs.compressor_example, tuple(COMPRESSOR_SPEEDS), COMPRESSOR_SPEEDS,
+                           dict(bearing_speeds=COMPRESSOR_SPEEDS)),
+    "rotor_example_with_damping": (rs.rotor_example_with_damping, SPEEDS, UNBALANCE_SPEEDS, {}),
 }
 
 
@@ -124,9 +136,9 @@ CONVERTIBLE = {
 def ross_cases():
     """Each convertible ROSS rotor with its ROSS results, computed once."""
     cases = {}
-    for name, (build, speeds, unbalance_speeds) in CONVERTIBLE.items():
+    for name, (build, speeds, unbalance_speeds, kwargs) in CONVERTIBLE.items():
         rotor = build()
-        cases[name] = dict(rotor=rotor, speeds=speeds, unbalance_speeds=unbalance_speeds,
+        cases[name] = dict(rotor=rotor, speeds=speeds, unbalance_speeds=unbalance_speeds, kwargs=kwargs,
                            evalues={w: _ross_lateral_evalues(rotor, w) for w in speeds},
                            response=_ross_unbalance(rotor, unbalance_speeds))
     return cases
@@ -137,7 +149,8 @@ def converted(ross_cases):
     # "hold": every speed tested lies inside the tables, where the policies agree; a
     # "raise" table compiles a host callback (eqx.error_if), which JAX's persistent
     # compilation cache does not store, so each test process would compile it again.
-    return {name: rj.from_ross(case["rotor"], extrapolation="hold") for name, case in ross_cases.items()}
+    return {name: rj.from_ross(case["rotor"], extrapolation="hold", **case["kwargs"])
+            for name, case in ross_cases.items()}
 
 
 # ---- from_ross: results equal ROSS's -----------------------------------------
@@ -177,6 +190,23 @@ def test_conversion_content(ross_cases, converted):
     assert all(b.frequency is None for b in converted["rotor_example"].bearing_elements)
 
 
+def test_conversion_layers_and_rayleigh_damping(ross_cases, converted):
+    """Parallel layers keep ROSS's n (so their matrices add at one position);
+    Rayleigh damping keeps alpha, beta; both survive to_ross."""
+    theirs = ross_cases["compressor_example"]["rotor"]
+    ours = converted["compressor_example"]
+    assert ours.has_layers and ours.n_nodes == len(theirs.nodes)
+    assert [e.n for e in ours.shaft_elements] == [e.n for e in theirs.shaft_elements]
+    np.testing.assert_allclose(np.asarray(ours.nodes_pos), theirs.nodes_pos, rtol=1e-14, atol=0)
+    assert [e.n for e in rj.to_ross(ours).shaft_elements] == [e.n for e in theirs.shaft_elements]
+    damped = converted["rotor_example_with_damping"]
+    ross_damped = ross_cases["rotor_example_with_damping"]["rotor"]
+    for ours_el, theirs_el in zip(damped.shaft_elements, ross_damped.shaft_elements, strict=True):
+        assert (float(ours_el.alpha), float(ours_el.beta)) == (theirs_el.alpha, theirs_el.beta)
+    exported = rj.to_ross(damped).shaft_elements
+    assert [(e.alpha, e.beta) for e in exported] == [(e.alpha, e.beta) for e in ross_damped.shaft_elements]
+
+
 def test_point_mass_on_shaft_node():
     """A disk without inertia. (ROSS 2.3 gives such a point mass 3 extra,
     massless DOFs, so ROSS's own analyses of it fail; no ROSS result here.)"""
@@ -208,13 +238,10 @@ def _two_shaft():
 
 
 @pytest.mark.parametrize("build, error, names", [
-    (rs.compressor_example, ValueError, ("ShaftElement", "parallel shaft layers")),
     (rs.coaxrotor_example, ValueError, ("CoAxialRotor", "second shaft", "n_link", "PointMass")),
-    (rs.rotor_example_with_damping, NotImplementedError, ("ShaftElement", "alpha=8.0501")),
-    (rs.rotor_amb_example, NotImplementedError, ("MagneticBearingElement", "ShaftElement", "alpha=2.5")),
+    (rs.rotor_amb_example, NotImplementedError, ("MagneticBearingElement",)),
     (_two_shaft, NotImplementedError, ("MultiRotor", "GearElement")),
-], ids=["compressor_example", "coaxrotor_example", "rotor_example_with_damping", "rotor_amb_example",
-        "two_shaft_rotor_example"])
+], ids=["coaxrotor_example", "rotor_amb_example", "two_shaft_rotor_example"])
 def test_unconvertible_examples_raise(build, error, names):
     with pytest.raises(error) as info:
         rj.from_ross(build())
@@ -245,6 +272,18 @@ def test_unconvertible_elements_raise(kwargs, error, names):
     with pytest.raises(error) as info:
         rj.from_ross(_small_ross_rotor(**kwargs))
     for name in names:
+        assert name in str(info.value)
+
+
+def test_layers_of_different_lengths_raise():
+    steel = rs.materials.steel
+    shafts = [rs.ShaftElement(0.25, 0.0, 0.05, material=steel, n=0, tag="core"),
+              rs.ShaftElement(0.20, 0.05, 0.07, material=steel, n=0, tag="sleeve"),
+              rs.ShaftElement(0.25, 0.0, 0.05, material=steel, n=1)]
+    bearings = [rs.BearingElement(0, kxx=1e6, cxx=0.0), rs.BearingElement(2, kxx=1e6, cxx=0.0)]
+    with pytest.raises(ValueError) as info:
+        rj.from_ross(rs.Rotor(shafts, [], bearings))
+    for name in ("shaft_elements[1] (tag 'sleeve'", "L=0.2", "shaft_elements[0] (tag 'core'", "same L"):
         assert name in str(info.value)
 
 

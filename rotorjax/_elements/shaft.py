@@ -10,7 +10,7 @@ matrix is built from planar 4x4 matrices acting on the xz-plane vector
 
 Equation of motion of the assembled rotor spinning at ``speed`` (rad/s)::
 
-    M q'' + (C + C_v + speed G) q' + (cos(g_h) K + speed K_v - s sin(g_h) K_c) q = f
+    M q'' + (C + C_v + C_r + speed G) q' + (cos(g_h) K + speed K_v - s sin(g_h) K_c) q = f
 
 - ``G = 2 (Txz^T m_r Tyz - Tyz^T m_r Txz)``: gyroscopic matrix, ROSS sign
   (Nelson's G is its negative); forward whirl stiffens with speed.
@@ -30,6 +30,13 @@ Equation of motion of the assembled rotor spinning at ``speed`` (rad/s)::
   sign of the whirl frequency seen in the rotating frame; ``s = -1`` is the
   paper's constant-coefficient form (eq. 9). How analyses choose ``s`` is documented in
   ``rotorjax.modal``.
+- Rayleigh (proportional) damping, ROSS 2.3's ``ShaftElement(alpha, beta)``:
+  ``C_r = alpha M_e + beta K_e``, a stationary-frame viscous damping with
+  ``M_e`` the element's mass matrix as assembled (translational plus, when
+  ``rotary_inertia``, rotary inertia; the tapered patterns for a tapered element)
+  and ``K_e`` its stiffness matrix as assembled (``cos(g_h) K_b``; with
+  ``eta_h = 0``, as in every ROSS element, exactly ROSS's lateral ``K``). It has
+  no circulatory part (it does not act in the rotating frame, unlike ``eta_v``).
 
 Tapered (conical) elements, Genta & Gugliotta (1988) as implemented in ROSS 2.3
 (``ross.ShaftElement`` with ``idr``/``odr``): the diameters vary linearly from
@@ -104,13 +111,22 @@ class ShaftElement(eqx.Module):
       (conical) element after Genta & Gugliotta (1988). If only one is given the
       other keeps its left value (``idr = idl`` or ``odr = odl``). Left out, or
       equal to (idl, odl), the element is uniform and stores ``idr = odr = None``.
+    - `alpha`, `beta`: Rayleigh (proportional) damping, ROSS's names: the element
+      damping matrix ``C_r = alpha M + beta K`` (M, K the element's mass and
+      stiffness matrices, see the module docstring); `alpha` in 1/s, `beta` in s,
+      both ``>= 0``, default 0 (``None`` also means 0). A concrete zero is
+      stored as ``None`` (no leaf, so an undamped element has the same leaves,
+      tree and matrices as before these arguments existed); any other value (or
+      a traced one) as a float64 leaf, differentiable. To differentiate with respect to a Rayleigh coefficient
+      that is zero, build the element with a small positive value.
 
     The static field `tapered` is ``True`` iff `idr`/`odr` were given and differ
     from (idl, odl) (or cannot be compared because they are traced); a tapered
     element stores `idr`, `odr` as float64 array leaves (differentiable).
 
     **Raises:** `ValueError` for non-positive length, ``idl >= odl`` or
-    ``idr >= odr``, negative diameters or damping, or an unknown shear method.
+    ``idr >= odr``, negative diameters or damping (``eta_v``, ``eta_h``,
+    ``alpha``, ``beta``), or an unknown shear method.
     """
 
     L: Array
@@ -121,6 +137,8 @@ class ShaftElement(eqx.Module):
     eta_h: Array
     idr: Array | None = None
     odr: Array | None = None
+    alpha: Array | None = None
+    beta: Array | None = None
     n: int | None = eqx.field(static=True, default=None)
     shear_effects: bool = eqx.field(static=True, default=True)
     rotary_inertia: bool = eqx.field(static=True, default=True)
@@ -131,7 +149,7 @@ class ShaftElement(eqx.Module):
 
     def __init__(self, L, idl, odl, material, n=None, shear_effects=True,
                  rotary_inertia=True, gyroscopic=True, shear_method_calc="cowper",
-                 eta_v=0.0, eta_h=0.0, tag=None, idr=None, odr=None):
+                 eta_v=0.0, eta_h=0.0, tag=None, idr=None, odr=None, alpha=0.0, beta=0.0):
         require(lambda v: v > 0, L, "ShaftElement.L", "element length must be positive (m)")
         require(lambda v: v >= 0, idl, "ShaftElement.idl", "inner diameter must be >= 0 (m)")
         require(lambda v: v > 0, odl, "ShaftElement.odl", "outer diameter must be positive (m)")
@@ -140,6 +158,12 @@ class ShaftElement(eqx.Module):
         require(lambda v: v >= 0, eta_v, "ShaftElement.eta_v",
                 "internal viscous damping must be >= 0 (N s/m^2)")
         require(lambda v: v >= 0, eta_h, "ShaftElement.eta_h", "hysteretic loss factor must be >= 0")
+        alpha = 0.0 if alpha is None else alpha  # None: as stored for a zero (dataclasses.replace)
+        beta = 0.0 if beta is None else beta
+        require(lambda v: v >= 0, alpha, "ShaftElement.alpha",
+                "mass-proportional (Rayleigh) damping must be >= 0 (1/s)")
+        require(lambda v: v >= 0, beta, "ShaftElement.beta",
+                "stiffness-proportional (Rayleigh) damping must be >= 0 (s)")
         if not isinstance(material, Material):
             raise ValueError(f"ShaftElement.material={material!r} is invalid: pass a rotorjax.Material")
         if shear_method_calc not in SHEAR_METHODS:
@@ -167,6 +191,8 @@ class ShaftElement(eqx.Module):
         self.eta_h = jnp.asarray(eta_h, dtype=float)
         self.idr = idr
         self.odr = odr
+        self.alpha = _rayleigh(alpha)
+        self.beta = _rayleigh(beta)
         self.tapered = tapered
         self.n = None if n is None else int(n)
         self.shear_effects = bool(shear_effects)
@@ -182,18 +208,30 @@ class ShaftElement(eqx.Module):
         return {k: v[0] for k, v in shaft_matrices(**batch).items()}
 
 
+def _rayleigh(x):
+    """A Rayleigh coefficient as stored: ``None`` for a concrete zero, else a float64 array."""
+    v = concrete(x)
+    if v is not None and np.all(v == 0):
+        return None
+    return jnp.asarray(x, dtype=float)
+
+
 def stack_shafts(elements) -> dict:
     """Parameters of several elements as arrays over elements (for vectorised assembly).
 
     Uniform elements enter ``idr``/``odr`` with their (idl, odl); ``tapered`` is a
     static NumPy bool mask over the elements (absent when none is tapered, so a
-    uniform shaft takes exactly the uniform code path).
+    uniform shaft takes exactly the uniform code path). ``alpha``/``beta`` are
+    present only when some element has Rayleigh damping (0 for the others).
     """
     f = lambda get: jnp.stack([jnp.asarray(get(e), dtype=float) for e in elements])
     taper = {}
     if any(e.tapered for e in elements):
         taper = dict(idr=f(lambda e: e.idr if e.tapered else e.idl), odr=f(lambda e: e.odr if e.tapered else e.odl),
                      tapered=np.array([e.tapered for e in elements], dtype=bool))
+    if any(e.alpha is not None or e.beta is not None for e in elements):
+        taper.update(alpha=f(lambda e: 0.0 if e.alpha is None else e.alpha),
+                     beta=f(lambda e: 0.0 if e.beta is None else e.beta))
     return dict(
         **taper,
         L=f(lambda e: e.L), idl=f(lambda e: e.idl), odl=f(lambda e: e.odl),
@@ -355,7 +393,7 @@ def _tapered_planar(L, idl, odl, idr, odr, rho, E, G_s, nu, shear, hutchinson):
 
 
 def shaft_matrices(L, idl, odl, rho, E, G_s, eta_v, eta_h, shear, rotary, gyro, hutchinson,
-                   idr=None, odr=None, tapered=None):
+                   idr=None, odr=None, tapered=None, alpha=None, beta=None):
     """Element matrices for arrays of elements (leading axis = element).
 
     `idr`, `odr` (right-end diameters) and the bool mask `tapered` are given
@@ -363,12 +401,15 @@ def shaft_matrices(L, idl, odl, rho, E, G_s, eta_v, eta_h, shear, rotary, gyro, 
     when it is ``None``) use the uniform formulas, the others the tapered ones.
     A NumPy mask selects statically: an all-uniform batch never builds the
     tapered matrices; a mixed one builds both (both finite for every element)
-    and selects per element.
+    and selects per element. `alpha`, `beta` (Rayleigh damping, given together
+    or not at all) add the key ``C_r``.
 
     **Returns:** dict of (n_el, 8, 8) arrays: ``M`` (translational + rotary
     inertia), ``K`` (bending stiffness times cos g_h), ``G`` (gyroscopic, ROSS
     sign), ``C_v`` (internal viscous damping), ``K_v`` (its circulatory matrix per
-    unit speed, rad/s) and ``K_h`` (hysteretic circulatory matrix ``sin g_h K_c``).
+    unit speed, rad/s), ``K_h`` (hysteretic circulatory matrix ``sin g_h K_c``)
+    and, only when `alpha`/`beta` are given, ``C_r = alpha M + beta K``
+    (Rayleigh damping, stationary frame).
     """
     nu = E / (2 * G_s) - 1
     mask = None if tapered is None else concrete(tapered)
@@ -384,7 +425,7 @@ def shaft_matrices(L, idl, odl, rho, E, G_s, eta_v, eta_h, shear, rotary, gyro, 
     sin_h = eta_h / jnp.sqrt(1 + eta_h**2)
     cos_h = 1 / jnp.sqrt(1 + eta_h**2)
     c_t = (eta_v * L)[:, None, None] * c_pattern        # eta_v/(rho A) * m_t
-    return dict(
+    out = dict(
         M=_symmetric(m_t) + rotary[:, None, None] * _symmetric(m_r),
         K=cos_h[:, None, None] * _symmetric(k_b),
         G=gyro[:, None, None] * 2 * _cross(m_r),
@@ -392,3 +433,6 @@ def shaft_matrices(L, idl, odl, rho, E, G_s, eta_v, eta_h, shear, rotary, gyro, 
         K_v=_cross(c_t),
         K_h=sin_h[:, None, None] * _cross(k_b),
     )
+    if alpha is not None:
+        out["C_r"] = alpha[:, None, None] * out["M"] + beta[:, None, None] * out["K"]
+    return out
