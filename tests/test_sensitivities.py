@@ -120,17 +120,18 @@ def test_sensitivities_match_central_differences(quantity, seed):
 
 
 def test_ranking_table_and_chart(tmp_path):
-    rotor = rj.examples.rotor_example()
+    rotor = _random_rotor(2)  # the structure of the tests above: their compiled gradient is reused
     sens = rj.sensitivities(QUANTITIES["wc1"], rotor, "wc1")
     nonzero = sens.parameter != 0
     ranked = np.abs(sens.normalised[nonzero])
     assert np.all(np.diff(ranked) <= 0)                      # ranked by |d ln y / d ln p|
     assert not np.any(nonzero[np.argmin(nonzero):])          # the zero-valued parameters last
-    # On rigid supports w ~ sqrt(E): d ln w / d ln E = 1/2; flexible bearings take part of the
-    # strain energy, so it lies in (0, 1/2); a heavier shaft lowers the critical speed.
-    raw, norm = sens["material[steel].E"]
-    assert raw > 0 and 0 < norm < 0.5
-    assert sens["material[steel].rho"][1] < 0
+    # On rigid supports w ~ sqrt(E): d ln w / d ln E = 1/2 summed over the materials; flexible
+    # bearings take part of the strain energy, so the sum lies in (0, 1/2); a heavier shaft
+    # lowers the critical speed.
+    norm_E = sens["material[steel].E"][1] + sens["material[alloy].E"][1]
+    assert sens["material[steel].E"][0] > 0 and 0 < norm_E < 0.5
+    assert sens["material[steel].rho"][1] < 0 and sens["material[alloy].rho"][1] < 0
     text = sens.table(5)
     assert text.splitlines()[2].split()[1] == sens.names[0] and len(text.splitlines()) == 7
     fig = plotting.sensitivity_chart(sens, n=10, path=tmp_path / "s.png")
