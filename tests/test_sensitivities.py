@@ -120,12 +120,16 @@ def test_sensitivities_match_central_differences(quantity, seed):
 
 
 def test_ranking_table_and_chart(tmp_path):
-    rotor = _random_rotor(2)  # the structure of the tests above: their compiled gradient is reused
+    # The structure of the tests above (their compiled gradient is reused), with one
+    # zero-valued parameter: no cross-coupling kxy at bearing 0.
+    rotor = eqx.tree_at(lambda r: r.bearing_elements[0].coefficients, _random_rotor(2),
+                        replace_fn=lambda c: c.at[BEARINGS.index("kxy")].set(0.0))
     sens = rj.sensitivities(QUANTITIES["wc1"], rotor, "wc1")
     nonzero = sens.parameter != 0
     ranked = np.abs(sens.normalised[nonzero])
     assert np.all(np.diff(ranked) <= 0)                      # ranked by |d ln y / d ln p|
-    assert not np.any(nonzero[np.argmin(nonzero):])          # the zero-valued parameters last
+    assert sens.names[-1] == "bearing[0].kxy" and np.all(nonzero[:-1])  # the zero-valued one last
+    assert sens["bearing[0].kxy"][1] == 0.0 and sens["bearing[0].kxy"][0] != 0.0
     # On rigid supports w ~ sqrt(E): d ln w / d ln E = 1/2 summed over the materials; flexible
     # bearings take part of the strain energy, so the sum lies in (0, 1/2); a heavier shaft
     # lowers the critical speed.
