@@ -169,13 +169,13 @@ def analyse(args):
         print(f"\nLinear stability threshold up to {2 * top:.1f} rad/s: {thr.message()}")
 
     if args.model is None:
-        data["table3"] = _table3(rotor, out)
+        data["table3"] = _table3(out)
     _write_json(args.json, data)
     _progress(f"done in {time.perf_counter() - t0:.1f} s; figures in {out}/")
     return 0
 
 
-def _table3(rotor, out):
+def _table3(out):
     """The built-in turbopump's critical speeds against the paper's Table 3."""
     import jax
     import numpy as np
@@ -183,7 +183,6 @@ def _table3(rotor, out):
     import rotorjax as rj
     from rotorjax import plotting
 
-    del rotor
     _progress("critical-speed map over the turbine-end stiffness (vmapped)")
     table3 = rj.examples.paper_tables()["table3"]
     ks = np.array([row["k"] for row in table3])
