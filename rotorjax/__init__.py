@@ -59,6 +59,9 @@ from ._elements.black_childs import ChildsDimensionless as ChildsDimensionless  
 from ._elements.black_childs import black_childs as black_childs  # noqa: E402
 from ._elements.black_childs import black_childs_from_reynolds as black_childs_from_reynolds  # noqa: E402
 from ._elements.disk import DiskElement as DiskElement  # noqa: E402
+from ._elements.nonlinear import AbstractNonlinearElement as AbstractNonlinearElement  # noqa: E402
+from ._elements.nonlinear import CubicSpring as CubicSpring  # noqa: E402
+from ._elements.nonlinear import NodalForce as NodalForce  # noqa: E402
 from ._elements.unbalance import Unbalance as Unbalance  # noqa: E402
 from ._elements.seal import AbstractMuszynskaSeal as AbstractMuszynskaSeal  # noqa: E402
 from ._elements.seal import BlackChildsSeal as BlackChildsSeal  # noqa: E402

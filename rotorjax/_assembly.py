@@ -68,8 +68,9 @@ def assemble(rotor, speed=0.0, include_seals=True) -> SystemMatrices:
 
     - `rotor`: a `Rotor`.
     - `speed`: rotor speed, rad/s (a scalar; may be traced).
-    - `include_seals`: add the seals linearised about the centred position
-      (``False`` when a nonlinear integrator applies the seal force itself).
+    - `include_seals`: add the seals and the other nonlinear elements,
+      linearised about the centred position (``False`` when a nonlinear
+      integrator applies their forces itself).
     """
     speed = jnp.asarray(speed, dtype=float)
     n = rotor.ndof
@@ -85,7 +86,7 @@ def assemble(rotor, speed=0.0, include_seals=True) -> SystemMatrices:
         i = node_dofs(d.n)
         M = M.at[np.ix_(i, i)].add(dm)
         G = G.at[np.ix_(i, i)].add(dg)
-    supports = rotor.bearing_elements + (rotor.seal_elements if include_seals else ())
+    supports = rotor.bearing_elements + (rotor.nonlinear_forces if include_seals else ())
     for b in supports:
         bk, bc, bm = b.matrices(speed)
         i = translation_dofs(b.n)

@@ -10,6 +10,7 @@ from ._checks import concrete
 from ._dofs import DOF_PER_NODE
 from ._elements.bearing import BearingElement
 from ._elements.disk import DiskElement
+from ._elements.nonlinear import AbstractNonlinearElement
 from ._elements.shaft import ShaftElement
 
 
@@ -47,24 +48,49 @@ class Rotor(eqx.Module):
       dampers; several at one node add up).
     - `seal_elements`: sequence of seal elements (e.g. `MuszynskaSeal`); the
       linear analyses use their linearisation about the centred position.
+    - `nonlinear_elements`: sequence of other nonlinear nodal forces
+      (`NodalForce`, `CubicSpring`, `RubContact`, `SqueezeFilmDamper`, any
+      `AbstractNonlinearElement`). Seals may be given here too: they join
+      `seal_elements` (in order after it). The time integrators, shooting,
+      Floquet, `onset_speed`, `harmonic_balance` and `continuation` apply them
+      as nonlinear forces; the linear analyses use their linearisation about
+      the centred rest position (``matrices``). Several nonlinear elements may
+      share a node: their forces add.
 
     **Raises:** `ValueError` for an empty shaft, a shaft element whose ``n`` is
     below its predecessor's or leaves a gap (the message names the element and
     the missing span), layers at one position with different ``L`` (naming
-    both), or a disk/bearing/seal node outside ``0..N-1``.
+    both), a disk/bearing/seal/nonlinear node outside ``0..N-1``, or a
+    nonlinear element that is not an `AbstractNonlinearElement`.
     """
 
     shaft_elements: tuple
     disk_elements: tuple
     bearing_elements: tuple
     seal_elements: tuple
+    nonlinear_elements: tuple
     n_nodes: int = eqx.field(static=True)
 
-    def __init__(self, shaft_elements, disk_elements=(), bearing_elements=(), seal_elements=()):
+    def __init__(self, shaft_elements, disk_elements=(), bearing_elements=(), seal_elements=(),
+                 nonlinear_elements=()):
+        from ._elements.seal import AbstractMuszynskaSeal
+
         numbered, n_nodes = number_shafts(shaft_elements)
+        nonlinear_elements = tuple(nonlinear_elements)
+        for j, el in enumerate(nonlinear_elements):
+            if not isinstance(el, AbstractNonlinearElement):
+                raise ValueError(
+                    f"Rotor.nonlinear_elements[{j}]={type(el).__name__} is invalid: pass nonlinear "
+                    "elements (NodalForce, CubicSpring, RubContact, SqueezeFilmDamper, a seal, or "
+                    "your own AbstractNonlinearElement subclass)")
+        seal_elements = tuple(seal_elements) + tuple(
+            e for e in nonlinear_elements if isinstance(e, AbstractMuszynskaSeal))
+        nonlinear_elements = tuple(e for e in nonlinear_elements
+                                   if not isinstance(e, AbstractMuszynskaSeal))
         for field, items, kind in (("disk_elements", disk_elements, DiskElement),
                                    ("bearing_elements", bearing_elements, BearingElement),
-                                   ("seal_elements", seal_elements, None)):
+                                   ("seal_elements", seal_elements, None),
+                                   ("nonlinear_elements", nonlinear_elements, None)):
             for j, el in enumerate(items):
                 if kind is not None and not isinstance(el, kind):
                     raise ValueError(f"Rotor.{field}[{j}]={type(el).__name__} is invalid: "
@@ -77,6 +103,7 @@ class Rotor(eqx.Module):
         self.disk_elements = tuple(disk_elements)
         self.bearing_elements = tuple(bearing_elements)
         self.seal_elements = tuple(seal_elements)
+        self.nonlinear_elements = nonlinear_elements
         self.n_nodes = n_nodes
 
     def save(self, path) -> None:
@@ -95,6 +122,12 @@ class Rotor(eqx.Module):
         from ._model_file import save
 
         save(self, path)
+
+    @property
+    def nonlinear_forces(self) -> tuple:
+        """Every element the time integrators apply as a nonlinear force: the seals, then
+        `nonlinear_elements`."""
+        return self.seal_elements + self.nonlinear_elements
 
     @property
     def ndof(self) -> int:

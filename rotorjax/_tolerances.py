@@ -44,7 +44,8 @@ NEWTON_MAX_ITER = 30
 
 def _min_clearance(rotor):
     """The smallest seal clearance of `rotor` (m): a float, or a JAX scalar when traced."""
-    clearances = [seal.clearance for seal in rotor.seal_elements]
+    clearances = [getattr(el, "length_scale", None) if hasattr(el, "length_scale") else el.clearance
+                  for el in rotor.nonlinear_forces]
     values = [concrete(c) for c in clearances]
     if all(v is not None for v in values):
         return float(min(np.min(v) for v in values))
@@ -101,7 +102,7 @@ def seal_newton_tolerances(rotor, rtol=None, atol=None, max_iter=None, *, prefix
     atol = None if atol is None else _check_tolerance(
         atol, f"{prefix}atol", f"{NEWTON_ATOL_PER_CLEARANCE:g} x the smallest seal clearance (m)")
     max_iter = None if max_iter is None else _check_max_iter(max_iter, f"{prefix}max_iter")
-    if not rotor.seal_elements:  # linear steps: unused
+    if not rotor.nonlinear_forces:  # linear steps: unused
         return (0.0 if rtol is None else rtol, 0.0 if atol is None else atol,
                 1 if max_iter is None else max_iter)
     return (NEWTON_RTOL if rtol is None else rtol,

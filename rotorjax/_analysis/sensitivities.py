@@ -40,7 +40,8 @@ import numpy as np
 from .._model_file import _bits, _material_tables
 
 _ELEMENT_KINDS = {"shaft_elements": "shaft", "disk_elements": "disk",
-                  "bearing_elements": "bearing", "seal_elements": "seal"}
+                  "bearing_elements": "bearing", "seal_elements": "seal",
+                  "nonlinear_elements": "nonlinear"}
 _BEARING_NAMES = ("kxx", "kxy", "kyx", "kyy", "cxx", "cxy", "cyx", "cyy")
 
 
@@ -179,6 +180,13 @@ def _name(rotor, path, v, d, ids):
             for j in range(v.shape[1]):
                 out.append((f"bearing[{i}].{coef}@{float(element.frequency[j]):.6g}", float(v[r, j]), float(d[r, j])))
         return out
+    if kind == "nonlinear" and field == "params":  # a NodalForce's own pytree: its keys
+        prefix = f"nonlinear[{i}].params{jax.tree_util.keystr(tuple(path[3:]))}"
+        if v.shape != ():
+            return [(f"{prefix}[{j}]", float(x), float(y)) for j, (x, y) in enumerate(zip(v.ravel(), d.ravel()))]
+        return [(prefix, float(v), float(d))]
+    if kind == "nonlinear" and field == "scale":
+        return []  # a tolerance scale, not physics
     if kind == "seal" and field == "clearance" and type(element).__name__ == "BlackChildsSeal":
         field = "c"  # the constructor's (and the file's) name
     if v.shape != ():

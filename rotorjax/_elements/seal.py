@@ -40,6 +40,7 @@ from jax import Array
 
 from .._checks import require
 from .black_childs import axial_velocity, black_childs
+from .nonlinear import AbstractNonlinearElement
 
 # Above this eccentricity ratio the coefficient laws are frozen: at 0.999,
 # (1 - e^2)^-2.5 is already 5.6e6, so the force is a very stiff wall that keeps
@@ -81,7 +82,7 @@ def _check_laws(cls, tau0, b, n_exp, clearance):
     return tuple(jnp.asarray(v, dtype=float) for v in (tau0, b, n_exp, clearance))
 
 
-class AbstractMuszynskaSeal(eqx.Module):
+class AbstractMuszynskaSeal(AbstractNonlinearElement):
     """A Muszynska seal at node ``n``; subclasses say where ``K0, D0, mf`` come from.
 
     Works on the node's (x, y) translations; `matrices` gives the ``(K, C, M)``
@@ -102,6 +103,15 @@ class AbstractMuszynskaSeal(eqx.Module):
     def eccentricity(self, q2):
         """Eccentricity ratio ``e = |q2|/c`` of the (2,) position ``q2`` (m)."""
         return _safe_norm(q2) / self.clearance
+
+    @property
+    def length_scale(self):
+        """The radial clearance, m (it scales the seal Newton's tolerance)."""
+        return self.clearance
+
+    @property
+    def fault_name(self) -> str:
+        return "seal rub"
 
     def _laws(self, q2):
         """``(K, D, tau)`` and their ``e``-derivatives at clipped ``e``."""

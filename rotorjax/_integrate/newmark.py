@@ -127,9 +127,14 @@ class LinearModel(eqx.Module):
     - `force_re`, `force_im`: (ndof,) unbalance amplitude ``F``, N, so that
       ``f(t) = force_re cos(speed t) - force_im sin(speed t)``.
     - `speed`: spin, rad/s.
-    - `seals`: the rotor's seal elements (each has ``n``, ``force``,
-      ``force_jacobians``, ``eccentricity``).
-    - `seal_dofs`: (n2,) static global indices of the seal nodes' (x, y).
+    - `seals`: the rotor's nonlinear elements, its seals first
+      (`AbstractNonlinearElement`: ``n``, ``force``, ``force_jacobians``,
+      ``eccentricity``).
+    - `seal_dofs`: (n2,) static global indices of the nonlinear nodes' (x, y),
+      one pair per distinct node in order of first appearance (the "seal
+      DOFs" of PDIM: every nonlinear element's node is treated like a seal's).
+    - `slots`: static, for each element the index of its node's pair in
+      `seal_dofs`.
     """
 
     M: Array
@@ -140,6 +145,7 @@ class LinearModel(eqx.Module):
     speed: Array
     seals: tuple
     seal_dofs: tuple = eqx.field(static=True)
+    slots: tuple = eqx.field(static=True, default=())
 
     @property
     def ndof(self) -> int:
@@ -150,17 +156,31 @@ class LinearModel(eqx.Module):
         w = self.speed * t
         return self.force_re * jnp.cos(w) - self.force_im * jnp.sin(w)
 
+    def _slot_parts(self, q2, qd2, qdd2):
+        return [_pair(k, q2, qd2, qdd2) for k in self.slots]
+
+    @property
+    def _one_per_node(self) -> bool:
+        return self.slots == tuple(range(len(self.seals)))
+
     def seal_force(self, q2, qd2, qdd2):
-        """Seal forces (n2,) on the seal DOFs, N, from their (n2,) motion."""
-        parts = [s.force(*_pair(i, q2, qd2, qdd2), self.speed) for i, s in enumerate(self.seals)]
-        return jnp.concatenate(parts)
+        """Nonlinear forces (n2,) on the nonlinear DOFs, N, from their (n2,) motion (the forces of
+        elements sharing a node add)."""
+        parts = [s.force(*p, self.speed) for s, p in zip(self.seals, self._slot_parts(q2, qd2, qdd2))]
+        if self._one_per_node:
+            return jnp.concatenate(parts)
+        out = jnp.zeros_like(q2)
+        for k, f in zip(self.slots, parts):
+            out = out.at[2 * k:2 * k + 2].add(f)
+        return out
 
     def seal_jacobian(self, q2, qd2, qdd2, cq, cqd, cqdd):
-        """``cq dF/dq + cqd dF/dq' + cqdd dF/dq''`` (n2, n2), block diagonal per seal."""
-        blocks = []
-        for i, s in enumerate(self.seals):
-            jq, jqd, jqdd = s.force_jacobians(*_pair(i, q2, qd2, qdd2), self.speed)
-            blocks.append(cq * jq + cqd * jqd + cqdd * jqdd)
+        """``cq dF/dq + cqd dF/dq' + cqdd dF/dq''`` (n2, n2), block diagonal per node."""
+        blocks = [None] * (len(self.seal_dofs) // 2)
+        for k, s, p in zip(self.slots, self.seals, self._slot_parts(q2, qd2, qdd2)):
+            jq, jqd, jqdd = s.force_jacobians(*p, self.speed)
+            b = cq * jq + cqd * jqd + cqdd * jqdd
+            blocks[k] = b if blocks[k] is None else blocks[k] + b
         return jsl.block_diag(*blocks)
 
     def take_seal(self, v):
@@ -175,8 +195,9 @@ class LinearModel(eqx.Module):
         return v[np.asarray(self.seal_dofs)]
 
     def eccentricity(self, q2):
-        """(n_seals,) eccentricity ratio of every seal from the seal DOFs (n2,)."""
-        return jnp.stack([s.eccentricity(q2[2 * i:2 * i + 2]) for i, s in enumerate(self.seals)])
+        """(n_elements,) fault measure of every nonlinear element (a seal's eccentricity ratio)
+        from the nonlinear DOFs (n2,)."""
+        return jnp.stack([s.eccentricity(q2[2 * k:2 * k + 2]) for k, s in zip(self.slots, self.seals)])
 
 
 def _pair(i, *vectors):
@@ -198,14 +219,13 @@ def linear_model(rotor, speed, unbalance=()) -> LinearModel:
     """The `LinearModel` of `rotor` at `speed` (rad/s) with `unbalance` (`Unbalance` sequence)."""
     mats = assemble(rotor, speed, include_seals=False)
     F = unbalance_amplitude(tuple(unbalance), rotor.ndof, mats.speed)
-    dofs = tuple(int(i) for s in rotor.seal_elements for i in translation_dofs(s.n))
-    if len(set(dofs)) != len(dofs):
-        raise ValueError("Rotor.seal_elements has two seals at one node: the time integrators "
-                         "need one seal per node; merge them into one seal element")
-    seals = tuple(_at_speed(s, mats.speed) for s in rotor.seal_elements)
+    elements = rotor.nonlinear_forces
+    nodes = list(dict.fromkeys(e.n for e in elements))
+    dofs = tuple(int(i) for n in nodes for i in translation_dofs(n))
+    seals = tuple(_at_speed(s, mats.speed) for s in elements)
     return LinearModel(M=mats.M, C=mats.damping(), K=mats.stiffness(HYSTERETIC_SIGN),
                        force_re=jnp.real(F), force_im=jnp.imag(F), speed=mats.speed,
-                       seals=seals, seal_dofs=dofs)
+                       seals=seals, seal_dofs=dofs, slots=tuple(nodes.index(e.n) for e in elements))
 
 
 def effective_stiffness(model, c):

@@ -93,6 +93,7 @@ class TimeResponse(eqx.Module):
     dt: Array
     t_final: Array
     newton_max_iter: int = eqx.field(static=True)
+    fault_names: tuple = eqx.field(static=True, default=())  # ((node, name), ...) per nonlinear element
 
     @property
     def success(self):
@@ -104,24 +105,29 @@ class TimeResponse(eqx.Module):
         fields = ("status", "fault_step", "fault_time", "fault_node", "fault_residual",
                   "fault_eccentricity", "max_newton_iterations", "dt")
         values = {f: concrete(getattr(self, f)) for f in fields}
+        names = dict(self.fault_names[::-1])  # the first element at a node names it
         if any(v is None for v in values.values()):
             raise ValueError("TimeResponse.message() needs concrete values: call it outside "
                              "jit/vmap (use .status inside)")
         shape = values["status"].shape
         if not shape:
-            return _message(self.newton_max_iter, **{k: v.item() for k, v in values.items()})
+            return _message(self.newton_max_iter, names, **{k: v.item() for k, v in values.items()})
         bcast = {k: np.broadcast_to(v, shape + v.shape[len(shape):]) for k, v in values.items()}
-        return [_message(self.newton_max_iter, **{k: v[i].item() for k, v in bcast.items()})
+        return [_message(self.newton_max_iter, names, **{k: v[i].item() for k, v in bcast.items()})
                 for i in np.ndindex(shape)]
 
 
-def _message(newton_max_iter, status, fault_step, fault_time, fault_node, fault_residual,
+def _message(newton_max_iter, names, status, fault_step, fault_time, fault_node, fault_residual,
              fault_eccentricity, max_newton_iterations, dt):
     when = ("at the initial state" if fault_step < 0
             else f"at t = {fault_time:.6g} s (step {fault_step}, dt = {dt:.3g} s)")
     frozen = " The state is frozen at the last good step from then on."
     if status == SUCCESSFUL:
         return f"successful (at most {max_newton_iterations} Newton iterations in a step)"
+    if status == SEAL_RUB and names.get(fault_node, "seal rub") != "seal rub":
+        return (f"{names[fault_node]}: the nonlinear element at node {fault_node} reached "
+                f"eccentricity {fault_eccentricity:.4g} >= 1 {when}, where its force law is "
+                "singular. Reduce the unbalance or check its clearance." + frozen)
     if status == SEAL_RUB:
         return (f"seal rub: the seal at node {fault_node} reached eccentricity "
                 f"{fault_eccentricity:.4g} >= 1 {when}; the rotor touches the seal, where the "
@@ -260,7 +266,8 @@ def _run(solver, system, state0, t0, n_blocks, block):
                         status=st.code, fault_step=st.step, fault_time=st.time, fault_node=st.node,
                         fault_residual=st.residual, fault_eccentricity=st.eccentricity,
                         newton_iterations=st.iterations, max_newton_iterations=st.max_iterations,
-                        dt=dt, t_final=t[-1], newton_max_iter=system.newton.max_iter)
+                        dt=dt, t_final=t[-1], newton_max_iter=system.newton.max_iter,
+                        fault_names=tuple((e.n, getattr(e, "fault_name", "seal rub")) for e in system.model.seals))
 
 
 def _step_counts(t_end, dt, save_every):
@@ -326,7 +333,8 @@ def time_response(rotor, speed, t_end, dt, unbalance=(), x0=None, *, save_every=
 
     **Arguments:**
 
-    - `rotor`: a `Rotor`; its `seal_elements` give the nonlinear forces.
+    - `rotor`: a `Rotor`; its `seal_elements` and `nonlinear_elements` give the
+      nonlinear forces.
     - `speed`: spin, rad/s (may be traced, e.g. under `jax.vmap`).
     - `t_end`: duration, s; `dt`: time step, s (both concrete). The run takes
       ``n_steps = ceil(t_end / dt)`` steps (exactly ``t_end / dt`` when that
