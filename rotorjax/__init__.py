@@ -62,6 +62,10 @@ from ._elements.disk import DiskElement as DiskElement  # noqa: E402
 from ._elements.nonlinear import AbstractNonlinearElement as AbstractNonlinearElement  # noqa: E402
 from ._elements.nonlinear import CubicSpring as CubicSpring  # noqa: E402
 from ._elements.nonlinear import NodalForce as NodalForce  # noqa: E402
+from ._elements.nonlinear_laws import ContactState as ContactState  # noqa: E402
+from ._elements.nonlinear_laws import RubContact as RubContact  # noqa: E402
+from ._elements.nonlinear_laws import SqueezeFilmDamper as SqueezeFilmDamper  # noqa: E402
+from ._elements.nonlinear_laws import contact_state as contact_state  # noqa: E402
 from ._elements.unbalance import Unbalance as Unbalance  # noqa: E402
 from ._elements.seal import AbstractMuszynskaSeal as AbstractMuszynskaSeal  # noqa: E402
 from ._elements.seal import BlackChildsSeal as BlackChildsSeal  # noqa: E402

@@ -38,6 +38,13 @@ structure::
     n = 3
     ...
 
+    [[nonlinear]]                    # optional: nonlinear nodal forces
+    kind = "rub"                     # or "cubic_spring", "squeeze_film_damper"
+    n = 2
+    clearance = 3e-5
+    k_contact = 2e7
+    ...
+
 **Rules.** SI units throughout (m, kg, Pa, N/m, N s/m, rad/s). Nodes count from
 0; ``[[shaft]]`` tables come left to right and, without ``n``, element ``i``
 joins nodes ``i`` and ``i + 1``. An optional ``n`` (the element's left node)
@@ -68,6 +75,21 @@ shaft element's ``n`` plus 2). Keys are the constructors' argument names:
   ``kind = "black_childs"`` (`BlackChildsSeal`: ``n``, ``L``, ``R``, ``c``,
   ``dP``, ``rho``, ``nu`` required; ``z``, ``n0``, ``m0``, ``tau0``, ``b``,
   ``n_exp`` optional); ``tag`` optional.
+- ``[[nonlinear]]`` (`Rotor.nonlinear_elements`, in order): ``kind =
+  "cubic_spring"`` (`CubicSpring`: ``n``, ``k3`` required, ``k1`` optional),
+  ``kind = "rub"`` (`RubContact`: ``n``, ``clearance``, ``k_contact``
+  required; ``mu``, ``radius``, ``smoothing``, ``slip_velocity`` optional) or
+  ``kind = "squeeze_film_damper"`` (`SqueezeFilmDamper`: ``n``, ``R``, ``L``,
+  ``c``, ``mu`` required; ``cavitation`` (``"pi"`` or ``"2pi"``) optional);
+  ``tag`` optional. Saved files hold every value the element uses (a rub's
+  default ``smoothing`` is written as the number it resolved to). A `NodalForce`
+  (a user's Python function) cannot be written: `save` refuses it. Seals given
+  in ``nonlinear_elements`` are `Rotor.seal_elements` and go to ``[[seal]]``.
+
+**Versions.** ``[[nonlinear]]`` was added within ``schema_version = 1``: it is
+an optional section, so every older file still reads unchanged (backward
+compatible), and a rotor without nonlinear elements is written exactly as
+before; a file with ``[[nonlinear]]`` needs a rotorjax that knows the section.
 
 A missing optional key takes the constructor's default; ``tag`` is omitted when
 it is None (TOML has no null, and ``null`` is refused in JSON too). Empty
@@ -87,7 +109,7 @@ element (``shaft[3]``), the field, the value and the fix: an unknown key (with
 the closest valid one), a missing field, a wrong type, a list of the wrong
 length, an out-of-range value (the constructors' own checks, re-raised with the
 file and element), a wrong ``format`` or ``schema_version``, a node past the
-shaft, an unknown material or seal kind, and TOML/JSON syntax errors (with the
+shaft, an unknown material, seal kind or nonlinear kind, and TOML/JSON syntax errors (with the
 parser's line). Nothing half-built is returned. `save` writes atomically (a
 temporary file in the same folder, then `os.replace`).
 """
@@ -107,6 +129,8 @@ import numpy as np
 from ._elements.bearing import _NAMES as _COEFFICIENTS
 from ._elements.bearing import BearingElement
 from ._elements.disk import DiskElement
+from ._elements.nonlinear import CubicSpring, NodalForce
+from ._elements.nonlinear_laws import RubContact, SqueezeFilmDamper
 from ._elements.seal import BlackChildsSeal, MuszynskaSeal
 from ._elements.shaft import ShaftElement
 from ._material import Material
@@ -118,7 +142,7 @@ SUFFIXES = (".toml", ".json")
 
 _NUM, _COEF, _LIST = "a number", "a number or a list of numbers", "a list of numbers"
 _INT, _BOOL, _STR = "an integer", "true or false", "a string"
-_SECTIONS = ("materials", "shaft", "disk", "bearing", "seal")
+_SECTIONS = ("materials", "shaft", "disk", "bearing", "seal", "nonlinear")
 _TAG = dict(tag=(_STR, False))
 
 _MATERIAL = dict(name=(_STR, True), id=(_STR, False), rho=(_NUM, True), E=(_NUM, False),
@@ -137,6 +161,14 @@ _BLACK_CHILDS = dict(kind=(_STR, True), n=(_INT, True),
                      **{k: (_NUM, True) for k in ("L", "R", "c", "dP", "rho", "nu")},
                      **{k: (_NUM, False) for k in ("z", "n0", "m0", "tau0", "b", "n_exp")}, **_TAG)
 _SEAL_KINDS = {"muszynska": (MuszynskaSeal, _MUSZYNSKA), "black_childs": (BlackChildsSeal, _BLACK_CHILDS)}
+_KIND = dict(kind=(_STR, True), n=(_INT, True))
+_CUBIC_SPRING = dict(**_KIND, k3=(_NUM, True), k1=(_NUM, False), **_TAG)
+_RUB = dict(**_KIND, clearance=(_NUM, True), k_contact=(_NUM, True),
+            **{k: (_NUM, False) for k in ("mu", "radius", "smoothing", "slip_velocity")}, **_TAG)
+_SQUEEZE_FILM_DAMPER = dict(**_KIND, **{k: (_NUM, True) for k in ("R", "L", "c", "mu")},
+                            cavitation=(_STR, False), **_TAG)
+_NONLINEAR_KINDS = {"cubic_spring": (CubicSpring, _CUBIC_SPRING), "rub": (RubContact, _RUB),
+                    "squeeze_film_damper": (SqueezeFilmDamper, _SQUEEZE_FILM_DAMPER)}
 
 
 # --- errors -----------------------------------------------------------------------
@@ -345,18 +377,27 @@ def _bearing(where, table, n_nodes):
     return where.build(BearingElement, f)
 
 
-def _seal(where, table, n_nodes):
+def _kinded(where, table, n_nodes, kinds, what):
+    """An element chosen by the table's ``kind`` among `kinds` ({kind: (class, spec)})."""
     if "kind" not in _table(where, table):
-        raise where.missing("kind", " or ".join(f'"{k}"' for k in _SEAL_KINDS))
+        raise where.missing("kind", " or ".join(f'"{k}"' for k in kinds))
     kind = table["kind"]
-    if not isinstance(kind, str) or kind not in _SEAL_KINDS:
-        close = difflib.get_close_matches(str(kind), list(_SEAL_KINDS), n=1, cutoff=0.5)
+    if not isinstance(kind, str) or kind not in kinds:
+        close = difflib.get_close_matches(str(kind), list(kinds), n=1, cutoff=0.5)
         hint = f"did you mean {close[0]!r}? " if close else ""
-        raise where.bad("kind", kind, "is not a known seal kind", f"{hint}use one of {', '.join(_SEAL_KINDS)}")
-    cls, spec = _SEAL_KINDS[kind]
+        raise where.bad("kind", kind, f"is not a known {what} kind", f"{hint}use one of {', '.join(kinds)}")
+    cls, spec = kinds[kind]
     f = _node(where, _fields(where, table, spec), n_nodes)
     del f["kind"]
     return where.build(cls, f)
+
+
+def _seal(where, table, n_nodes):
+    return _kinded(where, table, n_nodes, _SEAL_KINDS, "seal")
+
+
+def _nonlinear(where, table, n_nodes):
+    return _kinded(where, table, n_nodes, _NONLINEAR_KINDS, "nonlinear element")
 
 
 def _rotor(path, data):
@@ -375,8 +416,10 @@ def _rotor(path, data):
     disks = [_disk(_Where(path, f"disk[{i}]"), t, n_nodes) for i, t in enumerate(sections["disk"])]
     bearings = [_bearing(_Where(path, f"bearing[{i}]"), t, n_nodes) for i, t in enumerate(sections["bearing"])]
     seals = [_seal(_Where(path, f"seal[{i}]"), t, n_nodes) for i, t in enumerate(sections["seal"])]
+    nonlinear = [_nonlinear(_Where(path, f"nonlinear[{i}]"), t, n_nodes)
+                 for i, t in enumerate(sections["nonlinear"])]
     try:
-        return Rotor(shaft, disks, bearings, seals)
+        return Rotor(shaft, disks, bearings, seals, nonlinear)
     except ValueError as err:
         raise ValueError(f"{path}: {err}") from err
 
@@ -508,6 +551,28 @@ def _seal_table(s, i):
     return _tagged(t, s, where)
 
 
+def _nonlinear_table(e, i):
+    where = f"nonlinear_elements[{i}]"
+    if type(e) is CubicSpring:
+        kind, names = "cubic_spring", ("k3", "k1")
+    elif type(e) is RubContact:
+        kind, names = "rub", ("clearance", "k_contact", "mu", "radius", "smoothing") + (
+            () if e.slip_velocity is None else ("slip_velocity",))
+    elif type(e) is SqueezeFilmDamper:
+        kind, names = "squeeze_film_damper", ("R", "L", "c", "mu")
+    elif isinstance(e, NodalForce):
+        raise ValueError(f"Rotor.save: {where}=NodalForce (n={e.n}) cannot be saved: its force law is a "
+                         "Python function, which a model file cannot hold; fix: save the rotor without it "
+                         "and add the NodalForce to the loaded rotor's nonlinear_elements in code")
+    else:
+        raise ValueError(f"Rotor.save: {where}={type(e).__name__} cannot be saved; fix: model files hold "
+                         "CubicSpring, RubContact and SqueezeFilmDamper only (add others in code)")
+    t = dict(kind=kind, n=e.n, **{k: _value(where, k, getattr(e, k)) for k in names})
+    if kind == "squeeze_film_damper":
+        t["cavitation"] = e.cavitation
+    return _tagged(t, e, where)
+
+
 def _tables(rotor):
     """The rotor as the file's top-level table (plain dicts, lists, floats, ints, bools, strings)."""
     if not isinstance(rotor, Rotor):
@@ -521,7 +586,8 @@ def _tables(rotor):
                 shaft=[_shaft_table(e, i, ids, layered) for i, e in enumerate(rotor.shaft_elements)])
     for name, elements, table in (("disk", rotor.disk_elements, _disk_table),
                                   ("bearing", rotor.bearing_elements, _bearing_table),
-                                  ("seal", rotor.seal_elements, _seal_table)):
+                                  ("seal", rotor.seal_elements, _seal_table),
+                                  ("nonlinear", rotor.nonlinear_elements, _nonlinear_table)):
         if elements:
             data[name] = [table(e, i) for i, e in enumerate(elements)]
     return data
@@ -554,7 +620,8 @@ def save(rotor, path) -> None:
 
     **Raises:** `ValueError` for an unknown suffix, a rotor holding traced values
     (inside `jax.jit`, `jax.grad` or `jax.vmap`), a non-finite value, or an
-    element the format does not hold; `OSError` if the file cannot be written.
+    element the format does not hold (a `NodalForce`: its law is a Python
+    function); `OSError` if the file cannot be written.
     """
     path = Path(path)
     suffix = _suffix(path)

@@ -73,6 +73,9 @@ raises `NotImplementedError` for internal damping (``eta_v``, ``eta_h`` != 0),
 Black–Childs forces are nonlinear) unless `seal_speeds` is given: then each
 seal is exported as a `ross.SealElement` tabulated at those speeds with its
 linearisation about the centred position (stiffness, damping and added mass).
+It also raises `NotImplementedError` for `Rotor.nonlinear_elements` (rub
+contacts, squeeze-film dampers, cubic springs, user `NodalForce` laws): ROSS
+has no nonlinear elements, and no linear stand-in is exported silently.
 ROSS needs unique tags (duplicates raise `ValueError`) and material names
 without spaces (spaces become ``_``). The installed linear interpolants live in
 memory only: ROSS's ``save``/``load`` rebuild its smoothing splines.
@@ -131,6 +134,9 @@ _WHY = dict(
                   "'hutchinson' differs by a factor (1 + Poisson)",
     seal="a nonlinear seal force has no ROSS equivalent; pass seal_speeds=[...] to export its "
          "linearisation as a ross.SealElement",
+    nonlinear="a nonlinear nodal force has no ROSS equivalent (ROSS has no nonlinear elements); remove "
+              "it for the export (its linearisation at the centre is element.matrices(speed), which a "
+              "ross.BearingElement can hold)",
 )
 
 
@@ -410,8 +416,8 @@ def to_ross(rotor, *, seal_speeds=None):
     **Raises:** `ImportError` without ROSS; `TypeError` for a non-rotorjax
     rotor; `ValueError` for traced values, duplicate tags (ROSS needs unique
     tags) or bad `seal_speeds`; `NotImplementedError` for internal damping,
-    ``"hutchinson"`` shear, or seals without `seal_speeds`, naming every such
-    element and field.
+    ``"hutchinson"`` shear, seals without `seal_speeds` or nonlinear elements
+    (`Rotor.nonlinear_elements`), naming every such element and field.
     """
     import jax
 
@@ -430,6 +436,8 @@ def to_ross(rotor, *, seal_speeds=None):
              for d in rotor.disk_elements]
     bearings = [_export_bearing(rs, b) for b in rotor.bearing_elements]
     seals = [_export_seal(rs, s, i, speeds, problems) for i, s in enumerate(rotor.seal_elements)]
+    for i, e in enumerate(rotor.nonlinear_elements):
+        problems.add(NotImplementedError, _name(e, "nonlinear_elements", i), _WHY["nonlinear"])
     problems.raise_if_any()
     return rs.Rotor(shafts, disks, bearings + seals)
 

@@ -116,8 +116,9 @@ class Rotor(eqx.Module):
 
         - `path`: the file to write (str or `os.PathLike`); replaced atomically.
 
-        **Raises:** `ValueError` for an unknown suffix or a rotor holding traced
-        values (inside `jax.jit`, `jax.grad`, `jax.vmap`).
+        **Raises:** `ValueError` for an unknown suffix, a rotor holding traced
+        values (inside `jax.jit`, `jax.grad`, `jax.vmap`), or a `NodalForce`
+        (a user's Python function cannot be written to a file).
         """
         from ._model_file import save
 
