@@ -28,6 +28,27 @@ def rotor_example() -> Rotor:
     return Rotor(shaft, disks, bearings)
 
 
+def duffing_jeffcott(k3=2e14, kb=2e6, cb=60.0) -> Rotor:
+    """A Duffing-type Jeffcott rotor: hardening radial support at the disk (nodes 0..4).
+
+    Four 0.15 m elements of a 30 mm steel shaft, an 8 kg disk at node 2 (the
+    midspan), isotropic bearings ``kb`` (N/m) with damping ``cb`` (N s/m) at
+    nodes 0 and 4, and a `CubicSpring` ``F = -k3 |q|^2 q`` (``k3`` in N/m^3) at
+    the disk. Axisymmetric, so its response to a forward unbalance is a
+    circular whirl and the single-harmonic response is exact: with ``2e-6 kg m``
+    at the disk the curve bends right over the first critical (356 rad/s) and
+    has two folds, at about 362 and 460 rad/s (the jump-up and jump-down speeds
+    of the hysteresis). Used by notebook 06 and ``benchmarks/bench_branches.py``.
+    """
+    from ._elements.nonlinear import CubicSpring
+
+    mat = Material(rho=7810.0, E=2.1e11, G_s=8.1e10, name="steel")
+    shaft = [ShaftElement(0.15, 0.0, 0.03, mat) for _ in range(4)]
+    disks = [DiskElement(2, 8.0, 0.02, 0.035)]
+    bearings = [BearingElement(0, kxx=kb, cxx=cb), BearingElement(4, kxx=kb, cxx=cb)]
+    return Rotor(shaft, disks, bearings, nonlinear_elements=[CubicSpring(2, k3)])
+
+
 # --- The turbopump of Bai, Xu & Wang (the target paper) --------------------------
 #
 # Published: 10 Timoshenko elements / 11 nodes, impeller disk at node 3, turbine

@@ -22,12 +22,12 @@ import rotorjax as rj
 
 DISK_NODE = 2
 K3 = 2e14  # N/m^3
-UNBALANCE_ME = 2e-5  # kg m
+UNBALANCE_ME = 2e-6  # kg m: folds at ~362 and ~460 rad/s (first critical 356 rad/s)
 
 
 def duffing_jeffcott(k3=K3, kb=2e6, cb=60.0):
     """The rotor (nodes 0..4, disk at 2, bearings at 0 and 4, cubic spring at the disk)."""
-    mat = rj.Material("steel", rho=7810.0, E=2.1e11, G_s=8.1e10)
+    mat = rj.Material(rho=7810.0, E=2.1e11, G_s=8.1e10, name="steel")
     shaft = [rj.ShaftElement(0.15, 0.0, 0.03, mat) for _ in range(4)]
     disks = [rj.DiskElement(DISK_NODE, 8.0, 0.02, 0.035)]
     bearings = [rj.BearingElement(0, kxx=kb, cxx=cb), rj.BearingElement(4, kxx=kb, cxx=cb)]
