@@ -80,6 +80,12 @@ from ._post import amplitude_spectrum as amplitude_spectrum  # noqa: E402
 from ._post import orbit as orbit  # noqa: E402
 from ._post import peaks as peaks  # noqa: E402
 from ._post import poincare as poincare  # noqa: E402
+from ._periodic.branch import AbstractBranchProblem as AbstractBranchProblem  # noqa: E402
+from ._periodic.continuation import Bifurcation as Bifurcation  # noqa: E402
+from ._periodic.continuation import ContinuationResults as ContinuationResults  # noqa: E402
+from ._periodic.continuation import ShootingProblem as ShootingProblem  # noqa: E402
+from ._periodic.continuation import bifurcation_speed as bifurcation_speed  # noqa: E402
+from ._periodic.continuation import continuation as continuation  # noqa: E402
 from ._periodic.floquet import FloquetResults as FloquetResults  # noqa: E402
 from ._periodic.floquet import floquet as floquet  # noqa: E402
 from ._periodic.onset import OnsetResults as OnsetResults  # noqa: E402

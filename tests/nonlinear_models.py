@@ -38,11 +38,22 @@ def unbalance(me=UNBALANCE_ME):
     return (rj.Unbalance(DISK_NODE, me, 0.0),)
 
 
+_MATRICES = {}
+
+
+def _matrices(rotor):
+    """``(M, C, G, K, K_v)`` of `rotor` (speed-independent supports: assembled once per rotor)."""
+    key = id(rotor)
+    if key not in _MATRICES:
+        sm = rj.assemble(rotor, 0.0)  # the cubic spring's linearisation (k1 = 0) adds nothing
+        _MATRICES[key] = (rotor, *(np.asarray(a) for a in (sm.M, sm.C, sm.G, sm.K, sm.K_v)))
+    return _MATRICES[key][1:]
+
+
 def _condensed(rotor, speed, me):
     """``(z_f, F_c)``: the forward dynamic stiffness at the disk and the condensed unbalance force."""
-    sm = rj.assemble(rotor, speed)  # the cubic spring's linearisation (k1 = 0) adds nothing
-    M, C, K = (np.asarray(a) for a in (sm.M, sm.damping(), sm.stiffness(0.0)))
-    Z = K - speed**2 * M + 1j * speed * C
+    M, C, G, K, K_v = _matrices(rotor)
+    Z = K + speed * K_v - speed**2 * M + 1j * speed * (C + speed * G)
     n = M.shape[0]
     d = [4 * DISK_NODE, 4 * DISK_NODE + 1]
     o = np.setdiff1d(np.arange(n), d)

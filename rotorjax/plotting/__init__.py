@@ -2,6 +2,8 @@
 when no display is available). Every function returns the matplotlib Figure
 and, given `path`, saves it there."""
 
+from ._branch import multiplier_path as multiplier_path
+from ._branch import response_curve as response_curve
 from ._linear import campbell_diagram as campbell_diagram
 from ._linear import critical_speed_map as critical_speed_map
 from ._linear import mode_shapes as mode_shapes

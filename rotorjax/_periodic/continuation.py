@@ -1,0 +1,781 @@
+"""Pseudo-arclength continuation of the synchronous response, with its bifurcations.
+
+A branch of periodic responses is the curve ``R(x, speed) = 0`` of an
+`AbstractBranchProblem` (`ShootingProblem` here, `HarmonicBalanceProblem` in
+``harmonic_balance``). It is followed in the balanced coordinates
+
+    z = (x / x_scale, speed / speed_scale),
+
+with ``x_scale`` the RMS entry of the linear response at ``speed_range[0]``
+(default; or given) and ``speed_scale = speed_range[1] - speed_range[0]``: a
+unit of arclength is the branch's start size in ``x`` or the whole speed range,
+so neither part dominates by its units. From an accepted point ``z`` with unit
+tangent ``t`` the predictor is ``z + h t`` and Newton's method corrects it on
+
+    [R(z) / x_scale ; t . (z - z_pred)] = 0,
+
+regular at folds, where the branch turns back in speed. The tangent at the new
+point is the null vector of ``[R_x R_speed]``, from ``[R_z; t_prev] tau = e``
+(so ``t . t_prev > 0``: a consistent orientation). ``h`` doubles after a
+corrector that needed at most `fast_iterations` iterations, halves after a
+failure (not converged, integration fault, a correction longer than ``h``, a
+tangent turned by more than `max_angle`, or ``x`` changed by more than
+`max_relative` of its size: guards against jumping to another part of the
+branch) and the run stops with a status below `h_min`.
+
+**Bifurcations** are detected between consecutive points by a sign change of a
+test function and then located on the segment by the same corrector, with the
+arclength ``sigma`` along the older point's tangent as parameter (regular at
+the fold itself), by secant steps safeguarded by Illinois regula falsi:
+
+- fold: the speed component of the tangent (a real multiplier crosses +1);
+- Neimark-Sacker: the largest modulus among the complex multipliers, minus 1;
+- period doubling: the largest modulus among the real negative multipliers, minus 1.
+
+Everything runs in one `lax.while_loop` whose body is one corrector solve (a
+start, a step or a locating trial), so the corrector is compiled once; points
+and bifurcations go to preallocated buffers of `max_points` and
+`max_bifurcations` rows. `Bifurcation` records are built from them after the
+loop, in Python.
+
+**References:** Seydel, *Practical Bifurcation and Stability Analysis* (2010),
+ch. 4 (continuation), 5.5 (test functions) and 7 (periodic orbits); Allgower &
+Georg, *Introduction to Numerical Continuation Methods* (2003), ch. 2.
+"""
+
+import functools
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+from jax import Array
+
+from .._checks import concrete
+from .._compile import compiled
+from .._implicit import implicit_scalar_root
+from .._dofs import translation_dofs
+from .._integrate.newmark import initial_state
+from .._integrate.pdim import PDIM
+from .._integrate.time_response import integrate_saved
+from .branch import AbstractBranchProblem
+from .floquet import REAL_MULTIPLIER_RTOL
+from .shooting import ShootingSettings, linear_guess, monodromy_map, period_map, _system
+
+START, STEP, LOCATE = 0, 1, 2
+FOLD, NEIMARK_SACKER, PERIOD_DOUBLING = 0, 1, 2
+KINDS = ("fold", "neimark_sacker", "period_doubling")
+OK, MAX_POINTS, STEP_TOO_SMALL, START_FAILED, LEFT_RANGE = range(5)
+MESSAGES = {
+    OK: "success: the branch reached speed_range[1]",
+    MAX_POINTS: "max_points points were stored before the branch reached speed_range[1]: raise "
+                "max_points or h_max",
+    STEP_TOO_SMALL: "the corrector failed with a step below h_min (turning point too sharp, "
+                    "integration fault, or the branch ends): lower h_min or h0, or raise the "
+                    "corrector's max_iter",
+    START_FAILED: "the corrector did not converge at speed_range[0] from the linear response: "
+                  "start at a lower speed or raise corrector_max_iter",
+    LEFT_RANGE: "the branch turned back below speed_range[0] (speed_range[0] minus one speed "
+                "range): widen speed_range",
+}
+
+
+# ---------------------------------------------------------------- the shooting corrector
+
+
+class ShootingProblem(AbstractBranchProblem):
+    """Shooting on the PDIM period map as an `AbstractBranchProblem`.
+
+    The unknown is ``x = (q, q' / speed)`` at t = 0 (2 ndof,), both halves in
+    the units of ``q`` (m, rad), so the arclength is balanced between
+    displacements and velocities. ``R(x, speed) = (q(T) - q, q'(T) / speed -
+    q' / speed)`` with ``(q(T), q'(T))`` the period map (`shooting.period_map`).
+
+    ``R_x = S^-1 Phi S - I`` (``S = diag(I, speed I)``, ``Phi`` the monodromy
+    of the tangent scan `shooting.monodromy_map`: no automatic differentiation
+    of the scan in ``x``); ``R_speed`` is exact, by forward-mode `jax.jvp` of
+    the period map in the speed (the period ``2 pi / speed``, the forcing and
+    the speed-dependent matrices all move). `amplitude` integrates one period
+    with every step saved (`time_response.integrate_saved`).
+
+    **Arguments:** `rotor` (a `Rotor`), `unbalance` (sequence of `Unbalance`),
+    `settings` (`ShootingSettings`; its `tol` and `max_iter` are not used here:
+    the continuation's corrector has its own).
+    """
+
+    rotor: object
+    unbalance: tuple
+    settings: ShootingSettings
+
+    def __init__(self, rotor, unbalance, settings=ShootingSettings()):
+        self.rotor = rotor
+        self.unbalance = tuple(unbalance)
+        self.settings = settings
+
+    @property
+    def size(self) -> int:
+        return 2 * self.rotor.ndof
+
+    def state(self, x, speed):
+        n = self.rotor.ndof
+        return jnp.concatenate([x[:n], speed * x[n:]])
+
+    def _reduce(self, y, speed):
+        n = self.rotor.ndof
+        return jnp.concatenate([y[:n], y[n:] / speed])
+
+    def residual(self, x, speed):
+        yT, _ = period_map(self.rotor, speed, self.unbalance, self.settings)(self.state(x, speed))
+        return self._reduce(yT, speed) - x
+
+    def linearise(self, x, speed):
+        """``(R, R_x, R_speed, multipliers, integration code)`` at ``(x, speed)``: one tangent scan
+        and one forward-mode scan in the speed."""
+        n = self.rotor.ndof
+        yT, Phi, code = monodromy_map(self.rotor, speed, self.unbalance, self.settings)(self.state(x, speed))
+        s = jnp.concatenate([jnp.ones(n), jnp.full(n, speed)])
+        R_x = Phi * s[None, :] / s[:, None] - jnp.eye(2 * n)
+        _, R_w = jax.jvp(lambda w: self.residual(x, w), (speed,), (jnp.ones_like(speed),))
+        return self._reduce(yT, speed) - x, R_x, R_w, _sorted(jnp.linalg.eigvals(Phi)), code
+
+    def initial(self, speed):
+        return self._reduce(linear_guess(self.rotor, speed, self.unbalance), speed)
+
+    def multipliers(self, x, speed):
+        _, Phi, _ = monodromy_map(self.rotor, speed, self.unbalance, self.settings)(self.state(x, speed))
+        return _sorted(jnp.linalg.eigvals(Phi))
+
+    def amplitude(self, x, speed, node):
+        n, N = self.rotor.ndof, self.settings.steps_per_period
+        system = _system(self.rotor, speed, self.unbalance, self.settings)
+        y = self.state(x, speed)
+        _, _, (q, _) = integrate_saved(PDIM(), system, initial_state(system.model, y[:n], y[n:], 0.0),
+                                       0.0, N, 1)
+        d = translation_dofs(node)
+        return jnp.max(jnp.hypot(q[:, d[0]], q[:, d[1]]))
+
+
+def _sorted(mu):
+    return mu[jnp.argsort(-jnp.abs(mu))]
+
+
+def _linearise(problem, x, speed):
+    """``(R, R_x, R_speed, multipliers, code)``: the problem's own `linearise` for shooting (the
+    monodromy is already carried by the scan), `jax.jacfwd` of its residual otherwise."""
+    if isinstance(problem, ShootingProblem):
+        return problem.linearise(x, speed)
+    R = problem.residual(x, speed)
+    R_x, R_w = jax.jacfwd(problem.residual, argnums=(0, 1))(x, speed)
+    return R, R_x, R_w, problem.multipliers(x, speed), jnp.asarray(0)
+
+
+# ---------------------------------------------------------------- one corrector solve
+
+
+class _Scales(eqx.Module):
+    x: Array  # x_scale, units of x
+    speed: Array  # speed_scale, rad/s
+
+
+class _Eval(eqx.Module):
+    """A corrected point: ``z`` (size + 1,), tangent, test functions (3,), multipliers."""
+
+    z: Array
+    t: Array
+    g: Array
+    mu: Array
+    ok: Array
+    iterations: Array
+    R_x: Array
+
+
+def _correct(problem, guess, d, c, scales, tol, max_iter, n_mu):
+    """Newton on ``[R(z) / x_scale; d . z - c] = 0`` from `guess`; the linearisation is traced once.
+
+    Each pass evaluates the linearisation at the current ``z`` and stops there
+    when the previous Newton step was below `tol` (max norm, balanced units), so
+    the returned Jacobian and multipliers belong to the returned ``z``.
+    """
+    m = problem.size
+
+    def lin(z):
+        R, R_x, R_w, mu, code = _linearise(problem, z[:m] * scales.x, z[m] * scales.speed)
+        F = jnp.concatenate([R / scales.x, (d @ z - c)[None]])
+        J = jnp.concatenate([jnp.concatenate([R_x, (R_w * scales.speed / scales.x)[:, None]], 1), d[None]])
+        return F, J, mu, code, R_x
+
+    def body(s):
+        z, _, _, _, step, it, _, _ = s
+        F, J, mu, code, R_x = lin(z)
+        finite = jnp.all(jnp.isfinite(F)) & jnp.all(jnp.isfinite(J))
+        converged = (it > 0) & (step <= tol) & finite & (code == 0)
+        failed = ~finite | (code != 0)
+        dz = -jnp.linalg.solve(J, F)
+        stop = converged | failed
+        z = jnp.where(stop, z, z + dz)
+        return z, J, mu, R_x, jnp.max(jnp.abs(dz)), it + 1, converged, stop
+
+    def cond(s):
+        return ~s[-1] & (s[5] <= max_iter)
+
+    init = (guess, jnp.zeros((m + 1, m + 1)), jnp.zeros(n_mu, complex), jnp.zeros((m, m)),
+            jnp.asarray(jnp.inf), jnp.asarray(0), jnp.asarray(False), jnp.asarray(False))
+    z, J, mu, R_x, _, it, ok, _ = jax.lax.while_loop(cond, body, init)
+    return z, J, mu, R_x, ok, it - 1
+
+
+def _n_multipliers(problem):
+    """2 ndof: the length of the full state (the interface's multiplier count)."""
+    return jax.eval_shape(problem.state, jnp.zeros(problem.size), jnp.asarray(1.0)).shape[0]
+
+
+def _tangent(J, t_prev):
+    """The unit null vector of ``J``'s first rows (``[R_z]``) with ``t . t_prev > 0``."""
+    A = J.at[-1].set(t_prev)
+    tau = jnp.linalg.solve(A, jnp.zeros(J.shape[0]).at[-1].set(1.0))
+    return tau / jnp.linalg.norm(tau)
+
+
+def _real(mu):
+    return jnp.abs(mu.imag) <= REAL_MULTIPLIER_RTOL * jnp.abs(mu)
+
+
+def test_functions(t, mu):
+    """``(t_speed, max|mu complex| - 1, max|mu real < 0| - 1)``: their sign changes are the fold,
+    Neimark-Sacker and period-doubling crossings (-1 where no multiplier of that kind exists)."""
+    real = _real(mu)
+    g_ns = jnp.max(jnp.where(real, 0.0, jnp.abs(mu))) - 1.0
+    g_pd = jnp.max(jnp.where(real & (mu.real < 0), jnp.abs(mu), 0.0)) - 1.0
+    return jnp.stack([t[-1], g_ns, g_pd])
+
+
+def critical_multiplier(kind, mu):
+    """The multiplier that crosses the unit circle at a bifurcation of `kind`: fold, the real one
+    nearest +1; Neimark-Sacker, the complex one of largest modulus (Im >= 0); period doubling, the
+    real negative one of largest modulus."""
+    real = _real(mu)
+    k_fold = jnp.argmin(jnp.where(real, jnp.abs(mu - 1.0), jnp.inf))
+    k_ns = jnp.argmax(jnp.where(real | (mu.imag < 0), -1.0, jnp.abs(mu)))
+    k_pd = jnp.argmax(jnp.where(real & (mu.real < 0), jnp.abs(mu), -1.0))
+    return mu[jnp.stack([k_fold, k_ns, k_pd])[kind]]
+
+
+def _evaluate(problem, guess, d, c, t_prev, scales, tol, max_iter, n_mu):
+    z, J, mu, R_x, ok, it = _correct(problem, guess, d, c, scales, tol, max_iter, n_mu)
+    t = _tangent(J, t_prev)
+    ok = ok & jnp.all(jnp.isfinite(t))
+    return _Eval(z=z, t=t, g=test_functions(t, mu), mu=mu, ok=ok, iterations=it, R_x=R_x)
+
+
+# ---------------------------------------------------------------- the continuation loop
+
+
+class _Root(eqx.Module):
+    """Secant/Illinois on ``g(sigma)`` in a bracket ``[lo, hi]`` (sigma: arclength from point a)."""
+
+    lo: Array
+    hi: Array
+    g_lo: Array
+    g_hi: Array
+    prev: Array  # the previous iterate and its g
+    g_prev: Array
+    cur: Array
+    g_cur: Array
+    side: Array  # which end the last step replaced: -1 lo, +1 hi, 0 none
+    it: Array
+
+
+def _root_start(ga, gb, sigma_b):
+    return _Root(lo=jnp.zeros(()), hi=sigma_b, g_lo=ga, g_hi=gb, prev=jnp.zeros(()), g_prev=ga,
+                 cur=sigma_b, g_cur=gb, side=jnp.asarray(0), it=jnp.asarray(0))
+
+
+def _root_next(r):
+    """The next trial: the secant through the last two iterates if it stays inside the bracket,
+    else Illinois regula falsi."""
+    secant = r.cur - r.g_cur * (r.cur - r.prev) / (r.g_cur - r.g_prev)
+    inside = (secant > r.lo) & (secant < r.hi) & jnp.isfinite(secant)
+    falsi = (r.lo * r.g_hi - r.hi * r.g_lo) / (r.g_hi - r.g_lo)
+    return jnp.where(inside, secant, falsi)
+
+
+def _root_update(r, sigma, g):
+    same_as_lo = jnp.sign(g) == jnp.sign(r.g_lo)
+    g_lo = jnp.where(same_as_lo, g, jnp.where(r.side == 1, 0.5 * r.g_lo, r.g_lo))
+    g_hi = jnp.where(same_as_lo, jnp.where(r.side == -1, 0.5 * r.g_hi, r.g_hi), g)
+    return _Root(lo=jnp.where(same_as_lo, sigma, r.lo), hi=jnp.where(same_as_lo, r.hi, sigma),
+                 g_lo=g_lo, g_hi=g_hi, prev=r.cur, g_prev=r.g_cur, cur=sigma, g_cur=g,
+                 side=jnp.where(same_as_lo, -1, 1), it=r.it + 1)
+
+
+class _Carry(eqx.Module):
+    mode: Array
+    done: Array
+    status: Array
+    stop: Array  # the run ends once the pending locations are done
+    h: Array
+    cur: _Eval  # the last accepted point
+    # the segment being searched for bifurcations
+    a: _Eval
+    b: _Eval
+    pending: Array  # (3,) kinds still to locate on the segment
+    kind: Array
+    root: _Root
+    segment: Array
+    # buffers
+    n: Array
+    speed: Array  # (max_points,)
+    x: Array  # (max_points, size)
+    amplitude: Array  # (max_points, n_nodes)
+    multipliers: Array  # (max_points, n_mu)
+    tangent_speed: Array  # (max_points,)
+    iterations: Array  # (max_points,)
+    n_bif: Array
+    bif_kind: Array  # (max_bif,)
+    bif_z: Array  # (max_bif, size + 1)
+    bif_t: Array  # (max_bif, size + 1)
+    bif_mu: Array  # (max_bif,)
+    bif_amplitude: Array  # (max_bif, n_nodes)
+    bif_segment: Array
+    bif_converged: Array
+    bif_residual: Array
+    evaluations: Array
+
+
+def _store(c, e, amp, scales, m):
+    i = c.n
+    return eqx.tree_at(
+        lambda k: (k.n, k.speed, k.x, k.amplitude, k.multipliers, k.tangent_speed, k.iterations), c,
+        (i + 1, c.speed.at[i].set(e.z[m] * scales.speed), c.x.at[i].set(e.z[:m] * scales.x),
+         c.amplitude.at[i].set(amp), c.multipliers.at[i].set(e.mu), c.tangent_speed.at[i].set(e.t[-1]),
+         c.iterations.at[i].set(e.iterations)))
+
+
+def _record(c, e, amp, kind, converged):
+    j = jnp.minimum(c.n_bif, c.bif_kind.shape[0] - 1)
+    room = c.n_bif < c.bif_kind.shape[0]
+    put = lambda buf, v: jnp.where(room, buf.at[j].set(v), buf)
+    return eqx.tree_at(
+        lambda k: (k.n_bif, k.bif_kind, k.bif_z, k.bif_t, k.bif_mu, k.bif_amplitude, k.bif_segment,
+                   k.bif_converged, k.bif_residual), c,
+        (c.n_bif + room, put(c.bif_kind, kind), put(c.bif_z, e.z), put(c.bif_t, e.t),
+         put(c.bif_mu, critical_multiplier(kind, e.mu)), put(c.bif_amplitude, amp),
+         put(c.bif_segment, c.segment), put(c.bif_converged, converged), put(c.bif_residual, e.g[kind])))
+
+
+def _after_start(c, e, amp, p):
+    c = jax.tree.map(lambda u, v: jnp.where(e.ok, u, v), _store(c, e, amp, p["scales"], p["m"]), c)
+    return eqx.tree_at(lambda k: (k.mode, k.cur, k.done, k.status), c,
+                       (jnp.where(e.ok, STEP, START), e, ~e.ok, jnp.where(e.ok, OK, START_FAILED)))
+
+
+def _end_status(c, e, p):
+    w = e.z[-1] * p["scales"].speed
+    return jnp.where(w >= p["hi"], OK, jnp.where(w < p["lo"] - (p["hi"] - p["lo"]), LEFT_RANGE,
+                     jnp.where(c.n + 1 >= p["max_points"], MAX_POINTS, -1)))
+
+
+def _after_step(c, e, amp, p):
+    guess = c.cur.z + c.h * c.cur.t
+    turn = e.t @ c.cur.t  # cos of the angle between consecutive tangents
+    m = p["m"]
+    dx = jnp.linalg.norm(e.z[:m] - c.cur.z[:m])
+    relative = dx <= p["max_relative"] * jnp.maximum(jnp.linalg.norm(e.z[:m]), jnp.linalg.norm(c.cur.z[:m]))
+    accept = (e.ok & (jnp.linalg.norm(e.z - guess) <= c.h) & (turn >= jnp.cos(p["max_angle"]))
+              & relative)
+    changed = (jnp.sign(e.g) != jnp.sign(c.cur.g)) & accept
+    end = _end_status(c, e, p)
+    grow = jnp.where((e.iterations <= p["fast"]) & (turn >= jnp.cos(0.5 * p["max_angle"])), 2.0, 1.0)
+    h = jnp.where(accept, jnp.minimum(c.h * grow, p["h_max"]), 0.5 * c.h)
+    too_small = ~accept & (h < p["h_min"])
+    stop = accept & (end >= 0)
+    kind = jnp.argmax(changed)
+    sigma_b = c.cur.t @ (e.z - c.cur.z)
+    located = jnp.any(changed)
+    new = eqx.tree_at(
+        lambda k: (k.mode, k.h, k.stop, k.status, k.done, k.a, k.b, k.pending, k.kind, k.root, k.segment),
+        c, (jnp.where(located, LOCATE, STEP), h, stop,
+            jnp.where(too_small, STEP_TOO_SMALL, jnp.where(stop, end, c.status)),
+            too_small | (stop & ~located), c.cur, e, changed, kind,
+            _root_start(c.cur.g[kind], e.g[kind], sigma_b), c.n - 1))
+    stored = eqx.tree_at(lambda k: k.cur, _store(new, e, amp, p["scales"], p["m"]), e)
+    return jax.tree.map(lambda u, v: jnp.where(accept, u, v), stored, new)
+
+
+def _after_locate(c, e, amp, p):
+    sigma = _root_next(c.root)
+    g = e.g[c.kind]
+    root = _root_update(c.root, sigma, g)
+    nxt = _root_next(root)
+    converged = e.ok & ((jnp.abs(nxt - sigma) <= p["loc_tol"]) | (g == 0))
+    finished = converged | ~e.ok | (root.it >= p["loc_max_iter"])
+    rec = _record(c, e, amp, c.kind, converged)
+    pending = c.pending.at[c.kind].set(False)
+    kind = jnp.argmax(pending)
+    more = jnp.any(pending)
+    sigma_b = c.a.t @ (c.b.z - c.a.z)
+    after = eqx.tree_at(
+        lambda k: (k.pending, k.kind, k.root, k.mode, k.done), rec,
+        (pending, kind, _root_start(c.a.g[kind], c.b.g[kind], sigma_b), jnp.where(more, LOCATE, STEP),
+         ~more & c.stop))
+    going = eqx.tree_at(lambda k: k.root, c, root)
+    return jax.tree.map(lambda u, v: jnp.where(finished, u, v), after, going)
+
+
+def _body(problem, nodes, p):
+    scales, m = p["scales"], p["m"]
+    e_w = jnp.zeros(m + 1).at[m].set(1.0)
+
+    def body(c):
+        # The trial point of each mode: a start at fixed speed, a step, a locating trial.
+        sigma = _root_next(c.root)
+        guess = jnp.where(c.mode == START, p["z0"],
+                          jnp.where(c.mode == STEP, c.cur.z + c.h * c.cur.t, c.a.z + sigma * c.a.t))
+        d = jnp.where(c.mode == START, e_w, jnp.where(c.mode == STEP, c.cur.t, c.a.t))
+        rhs = jnp.where(c.mode == LOCATE, d @ c.a.z + sigma, d @ guess)
+        t_prev = jnp.where(c.mode == START, e_w, jnp.where(c.mode == STEP, c.cur.t, c.a.t))
+        e = _evaluate(problem, guess, d, rhs, t_prev, scales, p["tol"], p["max_iter"], p["n_mu"])
+        x, w = e.z[:m] * scales.x, e.z[m] * scales.speed
+        amp = jnp.stack([problem.amplitude(x, w, n) for n in nodes]) if nodes else jnp.zeros(0)
+        c = eqx.tree_at(lambda k: k.evaluations, c, c.evaluations + 1)
+        branches = [functools.partial(f, p=p) for f in (_after_start, _after_step, _after_locate)]
+        return jax.lax.switch(c.mode, branches, c, e, amp)
+
+    return body
+
+
+@compiled
+def _continue(problem, nodes, lo, hi, x_scale, h0, h_min, h_max, max_angle, max_relative, max_points,
+              max_bifurcations,
+              tol, max_iter, fast, loc_tol, loc_max_iter):
+    m = problem.size
+    x0 = problem.initial(lo)
+    xs = jnp.where(jnp.isnan(x_scale), jnp.sqrt(jnp.mean(x0**2)), x_scale)
+    scales = _Scales(x=xs, speed=hi - lo)
+    z0 = jnp.concatenate([x0 / xs, (lo / scales.speed)[None]])
+    n_mu = _n_multipliers(problem)
+    p = dict(scales=scales, m=m, z0=z0, lo=lo, hi=hi, h_min=h_min, h_max=h_max, max_angle=max_angle,
+             max_relative=max_relative, max_points=max_points,
+             tol=tol, max_iter=max_iter, fast=fast, loc_tol=loc_tol, loc_max_iter=loc_max_iter, n_mu=n_mu)
+    nan = jnp.full((), jnp.nan)
+    blank = _Eval(z=z0, t=jnp.zeros(m + 1).at[m].set(1.0), g=jnp.full(3, nan), mu=jnp.zeros(n_mu, complex),
+                  ok=jnp.asarray(False), iterations=jnp.asarray(0), R_x=jnp.zeros((m, m)))
+    k = len(nodes)
+    init = _Carry(
+        mode=jnp.asarray(START), done=jnp.asarray(False), status=jnp.asarray(OK), stop=jnp.asarray(False),
+        h=jnp.asarray(h0, float), cur=blank, a=blank, b=blank, pending=jnp.zeros(3, bool),
+        kind=jnp.asarray(0), root=_root_start(nan, nan, nan), segment=jnp.asarray(0), n=jnp.asarray(0),
+        speed=jnp.full(max_points, jnp.nan), x=jnp.full((max_points, m), jnp.nan),
+        amplitude=jnp.full((max_points, k), jnp.nan), multipliers=jnp.full((max_points, n_mu), jnp.nan + 0j),
+        tangent_speed=jnp.full(max_points, jnp.nan), iterations=jnp.zeros(max_points, int),
+        n_bif=jnp.asarray(0), bif_kind=jnp.zeros(max_bifurcations, int),
+        bif_z=jnp.full((max_bifurcations, m + 1), jnp.nan), bif_t=jnp.full((max_bifurcations, m + 1), jnp.nan),
+        bif_mu=jnp.full(max_bifurcations, jnp.nan + 0j), bif_amplitude=jnp.full((max_bifurcations, k), jnp.nan),
+        bif_segment=jnp.zeros(max_bifurcations, int), bif_converged=jnp.zeros(max_bifurcations, bool),
+        bif_residual=jnp.full(max_bifurcations, jnp.nan), evaluations=jnp.asarray(0))
+    c = jax.lax.while_loop(lambda c: ~c.done, _body(problem, nodes, p), init)
+    return c, scales
+
+
+# ---------------------------------------------------------------- results
+
+
+class Bifurcation(eqx.Module):
+    """A located bifurcation of the synchronous branch.
+
+    - `kind`: "fold", "neimark_sacker" or "period_doubling".
+    - `speed`: rad/s; `amplitude`: (n_nodes,) peak radial displacement at `nodes`, m.
+    - `x`: (size,) the orbit (the corrector's unknowns, see the problem).
+    - `multiplier`: the critical Floquet multiplier (complex; its conjugate is implied for a
+      Neimark-Sacker pair).
+    - `segment`: the branch segment ``[segment, segment + 1]`` (point indices) it lies on.
+    - `converged`: whether the locating root find converged; `residual`: the test function there.
+    - `tangent`: (size + 1,) the unit branch tangent there in balanced coordinates;
+      `x_scale`, `speed_scale`: those coordinates' scales (see the module docstring).
+    """
+
+    kind: str = eqx.field(static=True)
+    speed: Array
+    amplitude: Array
+    x: Array
+    multiplier: Array
+    segment: Array
+    converged: Array
+    residual: Array
+    tangent: Array
+    x_scale: Array
+    speed_scale: Array
+
+
+class ContinuationResults(eqx.Module):
+    """A branch of synchronous responses from `continuation`.
+
+    The point arrays have `max_points` rows; rows ``>= n_points`` are NaN
+    (`valid` is the mask), so the results keep fixed shapes under jit.
+
+    - `n_points`: accepted points; `speed`: (max_points,) rad/s.
+    - `amplitude`: (max_points, len(nodes)) peak radial displacement at each of `nodes`, m.
+    - `x`: (max_points, size) the orbit at each point (the problem's unknowns).
+    - `multipliers`: (max_points, n_mu) complex Floquet multipliers, by decreasing modulus.
+    - `stable`: (max_points,) ``max|mu| < 1``.
+    - `tangent_speed`: (max_points,) the speed component of the unit tangent
+      (negative where the branch runs back between two folds).
+    - `iterations`: (max_points,) corrector iterations of each point.
+    - `status`: 0 ok, 1 max_points reached first, 2 step below h_min, 3 start failed,
+      4 left the range backwards; `message()`.
+    - `bifurcations`: list of `Bifurcation`, along the branch (built after the compiled loop;
+      empty under jit); `n_bifurcations`: how many were located (may exceed the buffer).
+    - `evaluations`: corrector solves in all; `nodes`: the amplitude nodes.
+    """
+
+    n_points: Array
+    speed: Array
+    amplitude: Array
+    x: Array
+    multipliers: Array
+    stable: Array
+    tangent_speed: Array
+    iterations: Array
+    status: Array
+    n_bifurcations: Array
+    evaluations: Array
+    bifurcations: list
+    nodes: tuple = eqx.field(static=True)
+
+    @property
+    def valid(self):
+        return jnp.arange(self.speed.shape[0]) < self.n_points
+
+    @property
+    def success(self):
+        return self.status == OK
+
+    def message(self):
+        return MESSAGES[int(self.status)]
+
+
+def _bifurcation_list(c, scales, m):
+    if concrete(c.n_bif) is None:
+        return []
+    out = []
+    for j in range(min(int(c.n_bif), c.bif_kind.shape[0])):
+        z = c.bif_z[j]
+        out.append(Bifurcation(kind=KINDS[int(c.bif_kind[j])], speed=z[m] * scales.speed,
+                               amplitude=c.bif_amplitude[j], x=z[:m] * scales.x, multiplier=c.bif_mu[j],
+                               segment=c.bif_segment[j], converged=c.bif_converged[j],
+                               residual=c.bif_residual[j], tangent=c.bif_t[j], x_scale=scales.x,
+                               speed_scale=scales.speed))
+    return out
+
+
+def _problem(method, rotor, unbalance, settings, harmonics):
+    if isinstance(method, AbstractBranchProblem):
+        return method
+    if method == "shooting":
+        return ShootingProblem(rotor, unbalance, settings)
+    if method == "harmonic_balance":
+        from .harmonic_balance import HarmonicBalanceProblem
+
+        return HarmonicBalanceProblem(rotor, unbalance, harmonics, steps_per_period=settings.steps_per_period)
+    raise ValueError(f"continuation: method={method!r} is invalid: use 'shooting', 'harmonic_balance' "
+                     "or an AbstractBranchProblem instance")
+
+
+def _positive(name, value):
+    v = concrete(value)
+    if v is not None and not float(v) > 0:
+        raise ValueError(f"continuation: {name}={float(v)} is invalid: it must be > 0")
+
+
+def continuation(rotor, unbalance, speed_range, *, method="shooting", settings=ShootingSettings(),
+                 harmonics=5, nodes=None, h0=0.05, h_min=1e-6, h_max=0.5, max_angle=0.5,
+                 max_relative=0.5, max_points=100,
+                 max_bifurcations=8, x_scale=None, corrector_tol=1e-10, corrector_max_iter=8,
+                 fast_iterations=5, locate_tol=1e-10, locate_max_iter=40, throw=True):
+    """Follow the synchronous response in speed by pseudo-arclength continuation, locating folds,
+    Neimark-Sacker and period-doubling points (see the module docstring for the method).
+
+    **Arguments:**
+
+    - `rotor`: a `Rotor` (seals and `nonlinear_elements` act as nonlinear forces).
+    - `unbalance`: sequence of `Unbalance`.
+    - `speed_range`: ``(lo, hi)``, rad/s: the branch starts at ``lo`` (corrected from the linear
+      response) and the run ends at the first point with speed ``>= hi``.
+    - `method`: "shooting" (`ShootingProblem` with `settings`), "harmonic_balance"
+      (`HarmonicBalanceProblem` with `harmonics`), or any `AbstractBranchProblem` instance.
+    - `nodes`: nodes whose peak radial amplitude is stored (default: the nonlinear elements'
+      nodes, or node 0 if there are none).
+    - `h0`, `h_min`, `h_max`: first, smallest and largest arclength step, in the balanced units.
+    - `max_angle`: the largest angle (rad) between consecutive tangents: a step that turns more
+      is rejected and halved (with the distance guard, it keeps the corrector on its branch),
+      and one that turns more than half of it does not grow the next.
+    - `max_relative`: the largest change of ``x`` in one step relative to its size
+      (``|dx| <= max_relative max(|x|, |x_prev|)``): a forced branch never passes ``x = 0``, and
+      where a branch nearly retraces another in antiphase (the low-amplitude branch past the
+      jump-up fold runs back towards the pre-resonance one) this keeps a long step from
+      jumping across; ``inf`` disables it.
+    - `max_points`, `max_bifurcations`: buffer sizes (static).
+    - `x_scale`: the scale of ``x`` (its units; default the RMS of the linear response at ``lo``).
+    - `corrector_tol`: Newton step tolerance (max norm, balanced units); `corrector_max_iter`.
+    - `fast_iterations`: a corrector this fast doubles the step.
+    - `locate_tol`: arclength tolerance of the bifurcation root find; `locate_max_iter`.
+    - `throw`: raise `RuntimeError` if the run did not reach ``hi`` (outside jit only).
+
+    **Returns:** `ContinuationResults`.
+
+    **Raises:** `ValueError` for a bad `speed_range`, step sizes or `method`.
+    """
+    lo, hi = (jnp.asarray(v, dtype=float) for v in speed_range)
+    clo, chi = concrete(lo), concrete(hi)
+    if clo is not None and chi is not None and not 0 < clo < chi:
+        raise ValueError(f"continuation: speed_range=({float(clo)}, {float(chi)}) is invalid: "
+                         "need 0 < lo < hi (rad/s)")
+    for name, v in (("h0", h0), ("h_min", h_min), ("h_max", h_max), ("max_angle", max_angle),
+                    ("max_relative", max_relative)):
+        _positive(name, v)
+    if all(concrete(v) is not None for v in (h0, h_min, h_max)) and not h_min <= h0 <= h_max:
+        raise ValueError(f"continuation: h0={h0} is invalid: need h_min={h_min} <= h0 <= h_max={h_max}")
+    if int(max_points) < 2:
+        raise ValueError(f"continuation: max_points={max_points} is invalid: use at least 2")
+    problem = _problem(method, rotor, unbalance, settings, harmonics)
+    if nodes is None:
+        nodes = tuple(sorted({el.n for el in rotor.nonlinear_forces})) or (0,)
+    nodes = tuple(int(n) for n in nodes)
+    xs = jnp.nan if x_scale is None else x_scale
+    c, scales = _continue(problem, nodes, lo, hi, jnp.asarray(xs, float), h0, h_min, h_max, max_angle,
+                          max_relative, int(max_points),
+                          int(max_bifurcations), corrector_tol, int(corrector_max_iter), int(fast_iterations),
+                          locate_tol, int(locate_max_iter))
+    mu = c.multipliers
+    res = ContinuationResults(
+        n_points=c.n, speed=c.speed, amplitude=c.amplitude, x=c.x, multipliers=mu,
+        stable=jnp.max(jnp.abs(mu), axis=1) < 1, tangent_speed=c.tangent_speed, iterations=c.iterations,
+        status=c.status, n_bifurcations=c.n_bif, evaluations=c.evaluations,
+        bifurcations=_bifurcation_list(c, scales, problem.size), nodes=nodes)
+    if throw and concrete(res.status) is not None and int(res.status) != OK:
+        raise RuntimeError(f"continuation on speed_range=({float(lo)}, {float(hi)}) rad/s: {res.message()} "
+                           f"({int(res.n_points)} points, last speed "
+                           f"{float(res.speed[max(int(res.n_points) - 1, 0)]):.6g} rad/s)")
+    return res
+
+
+# ---------------------------------------------------------------- differentiable bifurcation speeds
+
+
+def _critical_index(kind, mu):
+    real = _real(mu)
+    return jnp.stack([jnp.argmin(jnp.where(real, jnp.abs(mu - 1.0), jnp.inf)),
+                      jnp.argmax(jnp.where(real | (mu.imag < 0), -1.0, jnp.abs(mu))),
+                      jnp.argmax(jnp.where(real & (mu.real < 0), jnp.abs(mu), -1.0))])[kind]
+
+
+@compiled
+def _relocate(problem, kind, z_b, t_b, scales, tol, max_iter, loc_tol, loc_max_iter):
+    """The bifurcation of `kind` (static) nearest the record ``(z_b, t_b)`` for `problem`'s rotor.
+
+    Secant steps on the test function in the arclength ``sigma`` along ``d``:
+    the record's tangent for a fold (regular there; the speed is stationary in
+    ``sigma``, so it converges quadratically in the root's error), the speed
+    axis for Neimark-Sacker and period doubling. **Returns:** the `_Eval` there
+    and whether the secant converged.
+    """
+    m, n_mu = problem.size, _n_multipliers(problem)
+    d = t_b if kind == FOLD else jnp.zeros(m + 1).at[m].set(1.0)
+    delta = 1e-3  # the second secant point, balanced units
+
+    def body(s):
+        s0, g0, s1, g1, z1, _, it, _, _ = s
+        sigma = jnp.where(it == 0, 0.0, jnp.where(it == 1, delta, s1 - g1 * (s1 - s0) / (g1 - g0)))
+        e = _evaluate(problem, z1 + (sigma - s1) * d, d, d @ z_b + sigma, t_b, scales, tol, max_iter, n_mu)
+        g = e.g[kind]
+        converged = e.ok & (it >= 2) & ((jnp.abs(sigma - s1) <= loc_tol) | (g == 0))
+        done = converged | ~e.ok | (it + 1 >= loc_max_iter)
+        return s1, g1, sigma, g, e.z, e, it + 1, converged, done
+
+    blank = _Eval(z=z_b, t=t_b, g=jnp.zeros(3), mu=jnp.zeros(n_mu, complex), ok=jnp.asarray(False),
+                  iterations=jnp.asarray(0), R_x=jnp.zeros((m, m)))
+    zero = jnp.zeros(())
+    init = (zero, zero, zero, zero, z_b, blank, jnp.asarray(0), jnp.asarray(False), jnp.asarray(False))
+    out = jax.lax.while_loop(lambda s: ~s[-1], body, init)
+    return out[5], out[7]
+
+
+def _fold_residual(w, params):
+    """``v . R(x, w)`` at the fold's orbit ``x``, ``v`` the left null vector of ``R_x`` there: its
+    implicit derivative is the fold speed's, ``dw/dp = -(v . R_p) / (v . R_w)`` (first
+    derivatives only: the fold condition itself needs no differentiation, since ``v`` annihilates
+    the unknown ``R_x dx``)."""
+    rotor, unbalance, settings, x, v = params
+    return v @ ShootingProblem(rotor, unbalance, settings).residual(x, w)
+
+
+def _modulus_residual(w, params):
+    """``|mu_crit(w)| - 1`` on the orbit (with its implicit derivative), the critical multiplier
+    of `kind` picked on stopped values (as `onset._onset_residual`)."""
+    from .._analysis.eigen import eigvals_differentiable
+    from .shooting import differentiable_orbit
+
+    rotor, unbalance, settings, y, Phi, kind = params
+    y = differentiable_orbit(rotor, w, unbalance, settings, y, Phi)
+    _, Phi, _ = monodromy_map(rotor, w, unbalance, settings)(y)
+    mu = eigvals_differentiable(Phi)
+    return jnp.abs(mu[_critical_index(kind, jax.lax.stop_gradient(mu))]) - 1.0
+
+
+def bifurcation_speed(rotor, unbalance, bifurcation, *, settings=ShootingSettings(), corrector_tol=1e-10,
+                      corrector_max_iter=8, locate_tol=1e-12, locate_max_iter=30, throw=True):
+    """The speed of `bifurcation` (a `Bifurcation` from `continuation` by shooting) for `rotor`,
+    differentiable in the rotor's parameters.
+
+    The bifurcation is located again for `rotor` (on stopped values) from the
+    record's orbit, by secant steps on its test function with the continuation's
+    corrector: along the record's tangent for a fold, in speed for
+    Neimark-Sacker and period doubling. Its derivative comes from the implicit
+    function theorem at the located orbit, computed only when differentiated:
+
+    - fold: ``dw/dp = -(v . R_p) / (v . R_w)``, ``v`` the left null vector of ``R_x``;
+    - Neimark-Sacker, period doubling: ``g(w, p) = |mu_crit| - 1 = 0``,
+      ``dw/dp = -(dg/dp) / (dg/dw)`` (as `onset_speed`), the orbit carrying its
+      own implicit derivative.
+
+    Both through `implicit_scalar_root` (one reverse pass). Use `jax.grad` on a
+    function that builds the rotor; a small design change keeps the same
+    bifurcation (the record is the starting point).
+
+    **Arguments:**
+
+    - `rotor`, `unbalance`: the rotor (traced parameters allowed) and its unbalance.
+    - `bifurcation`: a `Bifurcation` found on a nearby rotor.
+    - `settings`: the `ShootingSettings` of the continuation that found it.
+    - `corrector_tol`, `corrector_max_iter`: as in `continuation`.
+    - `locate_tol`: arclength tolerance of the secant (balanced units); `locate_max_iter`.
+    - `throw`: raise `RuntimeError` if the location fails (outside jit); else the speed is NaN.
+
+    **Returns:** the bifurcation speed, rad/s (a scalar array).
+    """
+    if bifurcation.kind not in KINDS:
+        raise ValueError(f"bifurcation_speed: bifurcation.kind={bifurcation.kind!r} is invalid: use "
+                         f"one of {KINDS}")
+    kind = KINDS.index(bifurcation.kind)
+    unbalance = tuple(unbalance)
+    r0 = jax.lax.stop_gradient(rotor)
+    problem = ShootingProblem(r0, unbalance, settings)
+    scales = _Scales(x=bifurcation.x_scale, speed=bifurcation.speed_scale)
+    m = problem.size
+    z_b = jnp.concatenate([bifurcation.x / scales.x, (bifurcation.speed / scales.speed)[None]])
+    e, converged = _relocate(problem, kind, z_b, bifurcation.tangent, scales, corrector_tol,
+                             int(corrector_max_iter), locate_tol, int(locate_max_iter))
+    if throw and concrete(converged) is not None and not bool(converged):
+        raise RuntimeError(f"bifurcation_speed: the {bifurcation.kind} near {float(bifurcation.speed):.6g} "
+                           "rad/s was not located again: the design change is too large for one "
+                           "record, or raise locate_max_iter")
+    x, w = e.z[:m] * scales.x, e.z[m] * scales.speed
+    if kind == FOLD:
+        u, _, _ = jnp.linalg.svd(e.R_x)
+        speed = implicit_scalar_root(_fold_residual, w, None, (rotor, unbalance, settings, x, u[:, -1]))
+    else:
+        n = rotor.ndof
+        s = jnp.concatenate([jnp.ones(n), jnp.full(n, w)])
+        Phi = (e.R_x + jnp.eye(m)) * s[:, None] / s[None, :]  # R_x = S^-1 Phi S - I
+        speed = implicit_scalar_root(_modulus_residual, w, None,
+                                     (rotor, unbalance, settings, problem.state(x, w), Phi, kind))
+    return jnp.where(converged, speed, jnp.nan)
