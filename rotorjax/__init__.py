@@ -87,6 +87,9 @@ from ._periodic.continuation import ShootingProblem as ShootingProblem  # noqa: 
 from ._periodic.continuation import bifurcation_speed as bifurcation_speed  # noqa: E402
 from ._periodic.continuation import continuation as continuation  # noqa: E402
 from ._periodic.floquet import FloquetResults as FloquetResults  # noqa: E402
+from ._periodic.harmonic_balance import HarmonicBalanceProblem as HarmonicBalanceProblem  # noqa: E402
+from ._periodic.harmonic_balance import HarmonicBalanceResults as HarmonicBalanceResults  # noqa: E402
+from ._periodic.harmonic_balance import harmonic_balance as harmonic_balance  # noqa: E402
 from ._periodic.floquet import floquet as floquet  # noqa: E402
 from ._periodic.onset import OnsetResults as OnsetResults  # noqa: E402
 from ._periodic.onset import onset_speed as onset_speed  # noqa: E402

@@ -268,3 +268,28 @@ def test_a_branch_that_cannot_start_reports_its_status(duffing):
     assert res.message() == MESSAGES[START_FAILED] and not res.bifurcations
     with pytest.raises(RuntimeError, match="did not converge at speed_range"):
         continuation(rotor, unbalance(), SPEED_RANGE, **{**BRANCH, "corrector_tol": 0.0, "throw": True})
+
+
+# ---------------------------------------------------------------- the harmonic-balance corrector
+
+
+def test_harmonic_balance_branch_folds_equal_the_continuous_closed_form(duffing):
+    # HB is the exact continuous periodic orbit here (a circular whirl: one harmonic is exact),
+    # so its folds and radii equal the continuous closed form (`nonlinear_models.fold_speeds`,
+    # `radii`) up to the corrector and locating tolerances (1e-10 balanced units): 1e-9.
+    from nonlinear_models import fold_speeds
+
+    rotor, _ = duffing
+    res = continuation(rotor, unbalance(), SPEED_RANGE, method="harmonic_balance", harmonics=1, nodes=(DISK_NODE,),
+                       h0=1.0, h_max=3.0, max_points=60, x_scale=2e-5, throw=False)
+    assert int(res.status) == 0, res.message()
+    folds = sorted(float(b.speed) for b in res.bifurcations if b.kind == "fold")
+    assert len(folds) == 2
+    np.testing.assert_allclose(folds, fold_speeds(), rtol=1e-9)
+    for w, a in zip(_valid(res, "speed"), _valid(res, "amplitude")[:, 0]):
+        assert np.min(np.abs(radii(w, rotor=rotor) - a)) <= 1e-9 * a, (w, a)
+    # Stability from the PDIM monodromy of the reconstructed orbit (256 steps per period): the
+    # middle branch, between the folds, is unstable; the outer ones stable.
+    ts, stable = _valid(res, "tangent_speed"), _valid(res, "stable")
+    inner = (ts < 0)
+    assert np.all(~stable[inner]) and np.all(stable[~inner][[0, -1]])
