@@ -273,15 +273,21 @@ def test_a_branch_that_cannot_start_reports_its_status(duffing):
 # ---------------------------------------------------------------- the harmonic-balance corrector
 
 
-def test_harmonic_balance_branch_folds_equal_the_continuous_closed_form(duffing):
+@pytest.fixture(scope="module")
+def hb_branch(duffing):
+    rotor, _ = duffing
+    return continuation(rotor, unbalance(), SPEED_RANGE, method="harmonic_balance", harmonics=1, nodes=(DISK_NODE,),
+                        h0=1.0, h_max=3.0, max_points=60, x_scale=2e-5, throw=False)
+
+
+def test_harmonic_balance_branch_folds_equal_the_continuous_closed_form(duffing, hb_branch):
     # HB is the exact continuous periodic orbit here (a circular whirl: one harmonic is exact),
     # so its folds and radii equal the continuous closed form (`nonlinear_models.fold_speeds`,
     # `radii`) up to the corrector and locating tolerances (1e-10 balanced units): 1e-9.
     from nonlinear_models import fold_speeds
 
     rotor, _ = duffing
-    res = continuation(rotor, unbalance(), SPEED_RANGE, method="harmonic_balance", harmonics=1, nodes=(DISK_NODE,),
-                       h0=1.0, h_max=3.0, max_points=60, x_scale=2e-5, throw=False)
+    res = hb_branch
     assert int(res.status) == 0, res.message()
     folds = sorted(float(b.speed) for b in res.bifurcations if b.kind == "fold")
     assert len(folds) == 2
@@ -293,3 +299,22 @@ def test_harmonic_balance_branch_folds_equal_the_continuous_closed_form(duffing)
     ts, stable = _valid(res, "tangent_speed"), _valid(res, "stable")
     inner = (ts < 0)
     assert np.all(~stable[inner]) and np.all(stable[~inner][[0, -1]])
+
+
+def test_harmonic_balance_fold_gradient_equals_the_closed_form_derivative(hb_branch):
+    # The fold speed's IFT derivative in k3 on the HB branch against the central difference of
+    # the closed form's fold (bisection to round-off; step 1e-4 relative: truncation ~1e-8
+    # relative): 1e-5, the contract's bound (measured 3e-8).
+    from nonlinear_models import fold_speeds
+
+    fold = next(b for b in hb_branch.bifurcations if b.kind == "fold")  # the upper (jump-down) fold
+
+    def speed(k3):
+        return bifurcation_speed(duffing_jeffcott(k3), unbalance(), fold, method="harmonic_balance", harmonics=1)
+
+    grad = float(jax.grad(speed)(jnp.asarray(K3)))
+    h = FD_STEP * K3
+    fd = (fold_speeds(k3=K3 + h)[1] - fold_speeds(k3=K3 - h)[1]) / (2 * h)
+    np.testing.assert_allclose(grad, fd, rtol=GRADIENT_RTOL)
+    with pytest.raises(ValueError, match="pass the method"):
+        bifurcation_speed(duffing_jeffcott(), unbalance(), fold)  # an HB record given to shooting

@@ -704,8 +704,8 @@ def _fold_residual(w, params):
     implicit derivative is the fold speed's, ``dw/dp = -(v . R_p) / (v . R_w)`` (first
     derivatives only: the fold condition itself needs no differentiation, since ``v`` annihilates
     the unknown ``R_x dx``)."""
-    rotor, unbalance, settings, x, v = params
-    return v @ ShootingProblem(rotor, unbalance, settings).residual(x, w)
+    problem, x, v = params
+    return v @ problem.residual(x, w)
 
 
 def _modulus_residual(w, params):
@@ -721,9 +721,10 @@ def _modulus_residual(w, params):
     return jnp.abs(mu[_critical_index(kind, jax.lax.stop_gradient(mu))]) - 1.0
 
 
-def bifurcation_speed(rotor, unbalance, bifurcation, *, settings=ShootingSettings(), corrector_tol=1e-10,
-                      corrector_max_iter=8, locate_tol=1e-12, locate_max_iter=30, throw=True):
-    """The speed of `bifurcation` (a `Bifurcation` from `continuation` by shooting) for `rotor`,
+def bifurcation_speed(rotor, unbalance, bifurcation, *, method="shooting", settings=ShootingSettings(),
+                      harmonics=5, corrector_tol=1e-10, corrector_max_iter=8, locate_tol=1e-12,
+                      locate_max_iter=30, throw=True):
+    """The speed of `bifurcation` (a `Bifurcation` from `continuation`) for `rotor`,
     differentiable in the rotor's parameters.
 
     The bifurcation is located again for `rotor` (on stopped values) from the
@@ -745,7 +746,9 @@ def bifurcation_speed(rotor, unbalance, bifurcation, *, settings=ShootingSetting
 
     - `rotor`, `unbalance`: the rotor (traced parameters allowed) and its unbalance.
     - `bifurcation`: a `Bifurcation` found on a nearby rotor.
-    - `settings`: the `ShootingSettings` of the continuation that found it.
+    - `method`, `settings`, `harmonics`: the corrector of the continuation that found it
+      ("shooting" with its `ShootingSettings`, or "harmonic_balance" with its `harmonics`:
+      folds only, since harmonic balance's multipliers come from a separate time integration).
     - `corrector_tol`, `corrector_max_iter`: as in `continuation`.
     - `locate_tol`: arclength tolerance of the secant (balanced units); `locate_max_iter`.
     - `throw`: raise `RuntimeError` if the location fails (outside jit); else the speed is NaN.
@@ -757,8 +760,18 @@ def bifurcation_speed(rotor, unbalance, bifurcation, *, settings=ShootingSetting
                          f"one of {KINDS}")
     kind = KINDS.index(bifurcation.kind)
     unbalance = tuple(unbalance)
+    if method not in ("shooting", "harmonic_balance"):
+        raise ValueError(f"bifurcation_speed: method={method!r} is invalid: use 'shooting' or "
+                         "'harmonic_balance' (the corrector is rebuilt from the traced rotor)")
+    if method == "harmonic_balance" and kind != FOLD:
+        raise ValueError(f"bifurcation_speed: method='harmonic_balance' with a {bifurcation.kind} is invalid: "
+                         "only folds are differentiated on a harmonic-balance branch; use a shooting branch")
     r0 = jax.lax.stop_gradient(rotor)
-    problem = ShootingProblem(r0, unbalance, settings)
+    problem = _problem(method, r0, unbalance, settings, harmonics)
+    if problem.size != bifurcation.x.shape[-1]:
+        raise ValueError(f"bifurcation_speed: the bifurcation's orbit has {bifurcation.x.shape[-1]} unknowns but "
+                         f"method={method!r} has {problem.size}: pass the method (and harmonics) of the "
+                         "continuation that found it")
     scales = _Scales(x=bifurcation.x_scale, speed=bifurcation.speed_scale)
     m = problem.size
     z_b = jnp.concatenate([bifurcation.x / scales.x, (bifurcation.speed / scales.speed)[None]])
@@ -771,7 +784,8 @@ def bifurcation_speed(rotor, unbalance, bifurcation, *, settings=ShootingSetting
     x, w = e.z[:m] * scales.x, e.z[m] * scales.speed
     if kind == FOLD:
         u, _, _ = jnp.linalg.svd(e.R_x)
-        speed = implicit_scalar_root(_fold_residual, w, None, (rotor, unbalance, settings, x, u[:, -1]))
+        traced = _problem(method, rotor, unbalance, settings, harmonics)
+        speed = implicit_scalar_root(_fold_residual, w, None, (traced, x, u[:, -1]))
     else:
         n = rotor.ndof
         s = jnp.concatenate([jnp.ones(n), jnp.full(n, w)])
