@@ -12,6 +12,8 @@ same kind of result.
 import abc
 
 import equinox as eqx
+import jax
+import jax.numpy as jnp
 
 
 class AbstractBranchProblem(eqx.Module):
@@ -47,3 +49,17 @@ class AbstractBranchProblem(eqx.Module):
     def amplitude(self, x, speed, node):
         """The largest radial displacement ``max_t sqrt(x^2 + y^2)`` of `node` (static int) over
         one period of orbit ``x``, m."""
+
+    def linearise(self, x, speed):
+        """``(R, R_x, R_speed, integration code)`` at ``(x, speed)``; default: one forward-mode
+        pass (`jax.jacfwd`) of `residual` (code 0). A corrector that has its Jacobian anyway
+        (shooting's monodromy) overrides it."""
+        (R_x, R_w), R = jax.jacfwd(lambda a, w: (self.residual(a, w),) * 2, argnums=(0, 1),
+                                   has_aux=True)(x, speed)
+        return R, R_x, R_w, jnp.asarray(0)
+
+    def multipliers_at(self, x, speed, R_x):
+        """The multipliers at a converged point whose ``R_x`` (from `linearise`) is known; default
+        `multipliers` (shooting reads them off ``R_x``)."""
+        del R_x
+        return self.multipliers(x, speed)

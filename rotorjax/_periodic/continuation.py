@@ -128,14 +128,19 @@ class ShootingProblem(AbstractBranchProblem):
         return self._reduce(yT, speed) - x
 
     def linearise(self, x, speed):
-        """``(R, R_x, R_speed, multipliers, integration code)`` at ``(x, speed)``: one tangent scan
-        and one forward-mode scan in the speed."""
+        """``(R, R_x, R_speed, integration code)`` at ``(x, speed)``: one tangent scan and one
+        forward-mode scan in the speed."""
         n = self.rotor.ndof
         yT, Phi, code = monodromy_map(self.rotor, speed, self.unbalance, self.settings)(self.state(x, speed))
         s = jnp.concatenate([jnp.ones(n), jnp.full(n, speed)])
         R_x = Phi * s[None, :] / s[:, None] - jnp.eye(2 * n)
         _, R_w = jax.jvp(lambda w: self.residual(x, w), (speed,), (jnp.ones_like(speed),))
-        return self._reduce(yT, speed) - x, R_x, R_w, _sorted(jnp.linalg.eigvals(Phi)), code
+        return self._reduce(yT, speed) - x, R_x, R_w, code
+
+    def multipliers_at(self, x, speed, R_x):
+        """The eigenvalues of ``R_x + I = S^-1 Phi S``: the monodromy's, no second scan."""
+        del x, speed
+        return _sorted(jnp.linalg.eigvals(R_x + jnp.eye(R_x.shape[0])))
 
     def initial(self, speed):
         return self._reduce(linear_guess(self.rotor, speed, self.unbalance), speed)
@@ -158,15 +163,6 @@ def _sorted(mu):
     return mu[jnp.argsort(-jnp.abs(mu))]
 
 
-def _linearise(problem, x, speed):
-    """``(R, R_x, R_speed, multipliers, code)``: the problem's own `linearise` for shooting (the
-    monodromy is already carried by the scan), `jax.jacfwd` of its residual otherwise."""
-    if isinstance(problem, ShootingProblem):
-        return problem.linearise(x, speed)
-    R = problem.residual(x, speed)
-    R_x, R_w = jax.jacfwd(problem.residual, argnums=(0, 1))(x, speed)
-    return R, R_x, R_w, problem.multipliers(x, speed), jnp.asarray(0)
-
 
 # ---------------------------------------------------------------- one corrector solve
 
@@ -188,38 +184,41 @@ class _Eval(eqx.Module):
     R_x: Array
 
 
-def _correct(problem, guess, d, c, scales, tol, max_iter, n_mu):
+def _correct(problem, guess, d, c, scales, tol, max_iter):
     """Newton on ``[R(z) / x_scale; d . z - c] = 0`` from `guess`; the linearisation is traced once.
 
     Each pass evaluates the linearisation at the current ``z`` and stops there
     when the previous Newton step was below `tol` (max norm, balanced units), so
-    the returned Jacobian and multipliers belong to the returned ``z``.
+    the returned Jacobian belongs to the returned ``z``; the multipliers are
+    computed once, there (`AbstractBranchProblem.multipliers_at`), not in every
+    Newton iteration.
     """
     m = problem.size
 
     def lin(z):
-        R, R_x, R_w, mu, code = _linearise(problem, z[:m] * scales.x, z[m] * scales.speed)
+        R, R_x, R_w, code = problem.linearise(z[:m] * scales.x, z[m] * scales.speed)
         F = jnp.concatenate([R / scales.x, (d @ z - c)[None]])
         J = jnp.concatenate([jnp.concatenate([R_x, (R_w * scales.speed / scales.x)[:, None]], 1), d[None]])
-        return F, J, mu, code, R_x
+        return F, J, code, R_x
 
     def body(s):
-        z, _, _, _, step, it, _, _ = s
-        F, J, mu, code, R_x = lin(z)
+        z, _, _, step, it, _, _ = s
+        F, J, code, R_x = lin(z)
         finite = jnp.all(jnp.isfinite(F)) & jnp.all(jnp.isfinite(J))
         converged = (it > 0) & (step <= tol) & finite & (code == 0)
         failed = ~finite | (code != 0)
         dz = -jnp.linalg.solve(J, F)
         stop = converged | failed
         z = jnp.where(stop, z, z + dz)
-        return z, J, mu, R_x, jnp.max(jnp.abs(dz)), it + 1, converged, stop
+        return z, J, R_x, jnp.max(jnp.abs(dz)), it + 1, converged, stop
 
     def cond(s):
-        return ~s[-1] & (s[5] <= max_iter)
+        return ~s[-1] & (s[4] <= max_iter)
 
-    init = (guess, jnp.zeros((m + 1, m + 1)), jnp.zeros(n_mu, complex), jnp.zeros((m, m)),
+    init = (guess, jnp.zeros((m + 1, m + 1)), jnp.zeros((m, m)),
             jnp.asarray(jnp.inf), jnp.asarray(0), jnp.asarray(False), jnp.asarray(False))
-    z, J, mu, R_x, _, it, ok, _ = jax.lax.while_loop(cond, body, init)
+    z, J, R_x, _, it, ok, _ = jax.lax.while_loop(cond, body, init)
+    mu = problem.multipliers_at(z[:m] * scales.x, z[m] * scales.speed, R_x)
     return z, J, mu, R_x, ok, it - 1
 
 
@@ -259,8 +258,8 @@ def critical_multiplier(kind, mu):
     return mu[jnp.stack([k_fold, k_ns, k_pd])[kind]]
 
 
-def _evaluate(problem, guess, d, c, t_prev, scales, tol, max_iter, n_mu):
-    z, J, mu, R_x, ok, it = _correct(problem, guess, d, c, scales, tol, max_iter, n_mu)
+def _evaluate(problem, guess, d, c, t_prev, scales, tol, max_iter):
+    z, J, mu, R_x, ok, it = _correct(problem, guess, d, c, scales, tol, max_iter)
     t = _tangent(J, t_prev)
     ok = ok & jnp.all(jnp.isfinite(t))
     return _Eval(z=z, t=t, g=test_functions(t, mu), mu=mu, ok=ok, iterations=it, R_x=R_x)
@@ -433,7 +432,7 @@ def _body(problem, nodes, p):
         d = jnp.where(c.mode == START, e_w, jnp.where(c.mode == STEP, c.cur.t, c.a.t))
         rhs = jnp.where(c.mode == LOCATE, d @ c.a.z + sigma, d @ guess)
         t_prev = jnp.where(c.mode == START, e_w, jnp.where(c.mode == STEP, c.cur.t, c.a.t))
-        e = _evaluate(problem, guess, d, rhs, t_prev, scales, p["tol"], p["max_iter"], p["n_mu"])
+        e = _evaluate(problem, guess, d, rhs, t_prev, scales, p["tol"], p["max_iter"])
         x, w = e.z[:m] * scales.x, e.z[m] * scales.speed
         amp = jnp.stack([problem.amplitude(x, w, n) for n in nodes]) if nodes else jnp.zeros(0)
         c = eqx.tree_at(lambda k: k.evaluations, c, c.evaluations + 1)
@@ -685,7 +684,7 @@ def _relocate(problem, kind, z_b, t_b, scales, tol, max_iter, loc_tol, loc_max_i
     def body(s):
         s0, g0, s1, g1, z1, _, it, _, _ = s
         sigma = jnp.where(it == 0, 0.0, jnp.where(it == 1, delta, s1 - g1 * (s1 - s0) / (g1 - g0)))
-        e = _evaluate(problem, z1 + (sigma - s1) * d, d, d @ z_b + sigma, t_b, scales, tol, max_iter, n_mu)
+        e = _evaluate(problem, z1 + (sigma - s1) * d, d, d @ z_b + sigma, t_b, scales, tol, max_iter)
         g = e.g[kind]
         converged = e.ok & (it >= 2) & ((jnp.abs(sigma - s1) <= loc_tol) | (g == 0))
         done = converged | ~e.ok | (it + 1 >= loc_max_iter)
