@@ -43,9 +43,10 @@ NEWTON_MAX_ITER = 30
 
 
 def _min_clearance(rotor):
-    """The smallest seal clearance of `rotor` (m): a float, or a JAX scalar when traced."""
-    clearances = [getattr(el, "length_scale", None) if hasattr(el, "length_scale") else el.clearance
-                  for el in rotor.nonlinear_forces]
+    """The smallest length scale of `rotor`'s nonlinear forces (a seal's clearance), m: a float, or a
+    JAX scalar when traced."""
+    # a nonlinear element's length scale (a seal's clearance); duck-typed seals: their clearance
+    clearances = [el.length_scale if hasattr(el, "length_scale") else el.clearance for el in rotor.nonlinear_forces]
     values = [concrete(c) for c in clearances]
     if all(v is not None for v in values):
         return float(min(np.min(v) for v in values))

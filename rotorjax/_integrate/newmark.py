@@ -215,12 +215,18 @@ def _at_speed(seal, speed):
     return seal.at_speed(speed) if isinstance(seal, BlackChildsSeal) else seal
 
 
+def nonlinear_nodes(rotor) -> list:
+    """The distinct nodes of `rotor`'s nonlinear forces, in order of first appearance: the
+    order of `LinearModel.seal_dofs` (one (x, y) pair per node)."""
+    return list(dict.fromkeys(e.n for e in rotor.nonlinear_forces))
+
+
 def linear_model(rotor, speed, unbalance=()) -> LinearModel:
     """The `LinearModel` of `rotor` at `speed` (rad/s) with `unbalance` (`Unbalance` sequence)."""
     mats = assemble(rotor, speed, include_seals=False)
     F = unbalance_amplitude(tuple(unbalance), rotor.ndof, mats.speed)
     elements = rotor.nonlinear_forces
-    nodes = list(dict.fromkeys(e.n for e in elements))
+    nodes = nonlinear_nodes(rotor)
     dofs = tuple(int(i) for n in nodes for i in translation_dofs(n))
     seals = tuple(_at_speed(s, mats.speed) for s in elements)
     return LinearModel(M=mats.M, C=mats.damping(), K=mats.stiffness(HYSTERETIC_SIGN),

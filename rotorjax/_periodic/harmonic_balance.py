@@ -76,7 +76,7 @@ from .._checks import concrete
 from .._compile import compiled
 from .._dofs import translation_dofs
 from .._implicit import implicit_root
-from .._integrate.newmark import linear_model
+from .._integrate.newmark import linear_model, nonlinear_nodes
 from .branch import AbstractBranchProblem
 from .shooting import ShootingSettings, monodromy_map, sorted_multipliers
 
@@ -172,8 +172,7 @@ class HarmonicBalanceProblem(AbstractBranchProblem):
     @property
     def nonlinear_dofs(self) -> tuple:
         """The (n2,) global DOF indices of the nonlinear nodes' (x, y), in ``x``'s order."""
-        nodes = list(dict.fromkeys(e.n for e in self.rotor.nonlinear_forces))
-        return tuple(int(i) for n in nodes for i in translation_dofs(n))
+        return tuple(int(i) for n in nonlinear_nodes(self.rotor) for i in translation_dofs(n))
 
     @property
     def size(self) -> int:
