@@ -1,0 +1,151 @@
+"""The one vocabulary of outcomes shared by every rotorjax analysis.
+
+Every result object carries ``result`` (an item of `RESULTS`, a pytree that
+survives `jax.jit` and `jax.vmap`), ``success`` (a boolean array) and
+``message()`` (what happened and what to change). With ``throw=True`` an
+analysis raises on failure, inside `jax.jit` too (through
+`equinox.branched_error_if`); under `jax.vmap` one failing lane raises for the
+whole batch, so there pass ``throw=False`` and inspect ``result``, as diffrax
+recommends.
+
+Item names say *what* happened; the messages say what to change.
+"""
+
+import equinox as eqx
+import jax.numpy as jnp
+import numpy as np
+
+
+class RESULTS(eqx.Enumeration):
+    """The outcomes of every rotorjax analysis (one enumeration, one module)."""
+
+    successful = "success"
+
+    # linear stability threshold (stability_threshold)
+    stable_in_range = (
+        "no instability in speed_range: every mode is stable up to its upper end; widen speed_range "
+        "if a threshold is expected"
+    )
+    unstable_at_start = "already unstable at the lower end of speed_range: lower its start"
+
+    # time integration (time_response, and every period integration built on it)
+    seal_rub = (
+        "a nonlinear element reached its limit (seal eccentricity >= 1: rub; squeeze-film damper "
+        "bottoming): reduce the unbalance, or read the result's message() for the node and time"
+    )
+    newton_failed = (
+        "Newton did not converge on the nonlinear coordinates in one time step: reduce dt (raise "
+        "steps_per_period), raise newton_max_iter or loosen newton_rtol/newton_atol"
+    )
+    nonfinite = "the state became non-finite: reduce dt (raise steps_per_period) or check the model"
+
+    # shooting (periodic_response)
+    shooting_not_converged = (
+        "shooting Newton did not converge within max_iter: raise max_iter, loosen tol, or start "
+        "closer (x0)"
+    )
+    integration_failed = (
+        "the time integration over one period failed (seal rub, seal Newton failure or non-finite "
+        "state): call time_response over one period for the step, node and time"
+    )
+
+    # Floquet onset (onset_speed) and bracketed roots in general
+    not_bracketed = (
+        "no onset in speed_range: the critical quantity does not cross its threshold there; widen "
+        "speed_range (raise its upper end)"
+    )
+    shooting_failed = "shooting failed at a bracketing speed: call periodic_response there for the reason"
+    root_not_converged = "the bracketed root find did not converge within max_iter: raise max_iter or loosen tol"
+
+    # critical speeds
+    critical_not_converged = (
+        "the critical-speed iteration did not converge within max_iter: raise max_iter or loosen rtol"
+    )
+
+    # seal design search (optimise_seal)
+    max_steps = (
+        "max_steps reached before the gradient fell below gtol: the best iterate is returned; raise "
+        "max_steps or gtol, or tune the optimiser's learning rate"
+    )
+    onset_failed = (
+        "the onset speed failed at an iterate (not bracketed or shooting failed): widen the onset "
+        "method's speed_range; the best iterate so far is returned"
+    )
+
+    # continuation
+    max_points = (
+        "max_points points were stored before the branch reached speed_range[1]: raise max_points or h_max"
+    )
+    step_too_small = (
+        "the corrector failed with a step below h_min (turning point too sharp, integration fault, "
+        "or the branch ends): lower h_min or h0, or raise the corrector's max_iter"
+    )
+    start_failed = (
+        "the corrector did not converge at speed_range[0] from the linear response: start at a lower "
+        "speed or raise corrector_max_iter"
+    )
+    left_range = (
+        "the branch turned back below speed_range[0] (speed_range[0] minus one speed range): widen "
+        "speed_range"
+    )
+
+    # harmonic balance
+    hb_not_converged = (
+        "harmonic balance Newton did not converge within max_iter: raise max_iter, loosen tol, or "
+        "start closer (x0, e.g. the solution at a nearby speed)"
+    )
+    eccentricity_exceeded = (
+        "the converged orbit has a nonlinear element at or beyond its limit (seal eccentricity >= 1) "
+        "somewhere on the period: the response is not physical; reduce the unbalance or change the speed"
+    )
+    hb_nonfinite = (
+        "harmonic balance produced non-finite values (the Newton iterates left the domain of a force "
+        "law, e.g. a seal eccentricity >= 1): start closer (x0) or reduce the unbalance"
+    )
+    stability_failed = (
+        "the orbit converged but the PDIM integration over one period for its Floquet multipliers "
+        "failed (seal rub, seal Newton failure or non-finite state): the multipliers are NaN; check "
+        "the orbit, or raise steps_per_period"
+    )
+
+    # calibration (calibrate)
+    calibration_not_converged = (
+        "no start of the multistart least squares converged within max_steps: raise max_steps or "
+        "n_starts, or check that the targets can be met inside the bounds"
+    )
+    prediction_failed = (
+        "the prediction could not be evaluated on a refitted model (its analysis failed there): read "
+        "the per-model results"
+    )
+
+
+def is_successful(result):
+    """Boolean array: `result` (an item of `RESULTS`, batched or not) is `RESULTS.successful`."""
+    return result == RESULTS.successful
+
+
+def messages(result):
+    """The message of `result`: a string, or a nested list of strings for a batched result."""
+    codes = np.asarray(result._value)
+    names = RESULTS._index_to_message
+    if codes.ndim == 0:
+        return names[int(codes)]
+    return np.vectorize(lambda c: names[int(c)], otypes=[object])(codes).tolist()
+
+
+def where(pred, item, otherwise):
+    """`item` where `pred`, else `otherwise` (both `RESULTS` items; traceable)."""
+    return RESULTS.where(jnp.asarray(pred), item, otherwise)
+
+
+def throw_if_failed(token, result, throw):
+    """`token`, raising `result`'s message (inside `jax.jit` too) when `throw` and not successful.
+
+    `throw` is a Python bool (static). Under `jax.vmap` a failure in any lane raises for the
+    whole batch: call with ``throw=False`` there and inspect ``result``.
+    """
+    if not throw:
+        return token
+    return eqx.branched_error_if(
+        token, result._value != RESULTS.successful._value, result._value, RESULTS._index_to_message
+    )
