@@ -62,10 +62,10 @@ def prepare_stepper(solver, rotor, speed, dt, unbalance, n_steps):
     run = eqx.filter_jit(lambda system, state: integrate_period(system, state, 0.0, n_steps,
                                                                 solver))
     t0 = time.perf_counter()
-    _, status = jax.block_until_ready(run(system, state))
+    _, fault = jax.block_until_ready(run(system, state))
     compile_s = time.perf_counter() - t0
-    assert int(status.code) == 0, status
-    return (lambda: run(system, state)), compile_s, int(status.iterations) / n_steps
+    assert bool(fault.success), fault
+    return (lambda: run(system, state)), compile_s, int(fault.iterations) / n_steps
 
 
 def interleaved_min(runners, rounds=REPEAT):

@@ -84,7 +84,7 @@ def one(rotor, unb, settings, ws, r, revs, start, sweep, node, clearance):
     resp = run(rotor, unb, w, revs, start)
     A, A_mid = whirl_amplitude(resp, x0, node) if bool(resp.success) else (np.nan, np.nan)
     row = dict(sweep=sweep, ratio=r, speed=w, amplitude=A, amplitude_mid=A_mid, eccentricity=A / clearance,
-               status=int(resp.status), message=resp.message())
+               success=bool(resp.success), message=resp.message())
     progress(f"  {sweep:4s} {r:.3f} w_s = {w:8.1f} rad/s: whirl {A * 1e6:9.3f} um = {A / clearance:6.3f} c "
              f"(half-way {A_mid * 1e6:9.3f} um)  {resp.message()[:24]}")
     end = np.concatenate([np.asarray(resp.q[-1]), np.asarray(resp.qdot[-1])]) if bool(resp.success) else None

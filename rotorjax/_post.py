@@ -1,12 +1,11 @@
-"""Post-processing of a `TimeResponse`: orbits, amplitude spectra, peaks, Poincaré sections.
+"""Post-processing of a `TimeResponseResults`: orbits, amplitude spectra, peaks, Poincaré sections.
 
 Plain NumPy on concrete results (post-processing is not differentiated). All
 functions take one unbatched response; index a `jax.vmap`-ed one first, e.g.
 ``jax.tree.map(lambda a: a[i], resp)``.
 """
 
-from typing import NamedTuple
-
+import equinox as eqx
 import numpy as np
 
 from ._dofs import DOF_NAMES, DOF_PER_NODE
@@ -45,7 +44,7 @@ def amplitude_spectrum(resp, node, direction="x", window="hann", t_start=None):
     Choose the record length as a whole number of revolutions to put the
     synchronous line on a bin; the resolution is ``2 pi / T_record``.
 
-    **Arguments:** `resp`: a `TimeResponse` (uniformly saved); `node`: node
+    **Arguments:** `resp`: a `TimeResponseResults` (uniformly saved); `node`: node
     index; `direction`: "x", "y", "alpha" or "beta"; `window`: "hann" or
     "rectangular"; `t_start`: first time used, s.
 
@@ -68,8 +67,12 @@ def amplitude_spectrum(resp, node, direction="x", window="hann", t_start=None):
     return 2 * np.pi * np.fft.rfftfreq(n, d=h.mean()), amp
 
 
-class Peaks(NamedTuple):
-    """Synchronous and largest subsynchronous spectral peaks (rad/s and m; NaN if absent)."""
+class PeakResults(eqx.Module):
+    """Synchronous and largest subsynchronous spectral peaks (rad/s and m; NaN if absent).
+
+    Plain floats (post-processing on concrete spectra, not differentiated); a missing peak is
+    NaN, not a failure, so there is no ``result``.
+    """
 
     sync_frequency: float
     sync_amplitude: float
@@ -77,7 +80,7 @@ class Peaks(NamedTuple):
     sub_amplitude: float
 
 
-def peaks(omega, amplitude, speed, *, band) -> Peaks:
+def peaks(omega, amplitude, speed, *, band) -> PeakResults:
     """Identify the synchronous peak and the largest subsynchronous one.
 
     **Arguments:**
@@ -89,7 +92,7 @@ def peaks(omega, amplitude, speed, *, band) -> Peaks:
       ``speed - band`` (excluding the zero-frequency bin). A few frequency
       bins (the Hann main lobe is 2 bins wide) is usual.
 
-    **Returns:** `Peaks`.
+    **Returns:** `PeakResults`.
     """
     omega, amplitude = np.asarray(omega), np.asarray(amplitude)
     near = np.abs(omega - speed) <= band
@@ -106,7 +109,7 @@ def peaks(omega, amplitude, speed, *, band) -> Peaks:
         sub = (float(omega[j]), float(amplitude[j]))
     else:
         sub = (np.nan, np.nan)
-    return Peaks(*sync, *sub)
+    return PeakResults(*sync, *sub)
 
 
 def _hermite(t, x, v, ts):
@@ -126,7 +129,7 @@ def poincare(resp, node, speed, t_start=None):
     cubic Hermite interpolation with the saved velocities (4th-order
     accurate, so coarse saving does not blur the section).
 
-    **Arguments:** `resp`: a `TimeResponse`; `node`: node index; `speed`:
+    **Arguments:** `resp`: a `TimeResponseResults`; `node`: node index; `speed`:
     spin, rad/s (> 0); `t_start`: first section time, s (default the first
     saved time).
 

@@ -6,14 +6,21 @@ survives `jax.jit` and `jax.vmap`), ``success`` (a boolean array) and
 analysis raises on failure, inside `jax.jit` too (through
 `equinox.branched_error_if`); under `jax.vmap` one failing lane raises for the
 whole batch, so there pass ``throw=False`` and inspect ``result``, as diffrax
-recommends.
+recommends. A plain call raises `RuntimeError` with the full message (the
+numbers of the failure: node, time, residual, range); a traced one raises when
+the compiled program runs, with the item's message, as the error JAX gives for
+a failed run-time check (`equinox.EquinoxRuntimeError` under
+`equinox.filter_jit`, `jax.errors.JaxRuntimeError` under `jax.jit`; JAX's fast
+path for an executable that already ran may give a `ValueError`).
 
 Item names say *what* happened; the messages say what to change.
 """
 
 import equinox as eqx
+import jax
 import jax.numpy as jnp
 import numpy as np
+from equinox._enum import EnumerationItem
 
 
 class RESULTS(eqx.Enumeration):
@@ -56,6 +63,13 @@ class RESULTS(eqx.Enumeration):
     )
     shooting_failed = "shooting failed at a bracketing speed: call periodic_response there for the reason"
     root_not_converged = "the bracketed root find did not converge within max_iter: raise max_iter or loosen tol"
+
+    # the fixed-step batched threshold (stability_threshold_batch)
+    threshold_unconfirmed = (
+        "the fixed-step threshold did not confirm a crossing (Newton not converged in max_iter steps, "
+        "the root left its bracket, another mode is unstable there, or the growth rate jumps through "
+        "zero): rerun these designs with stability_threshold, or raise n_grid or max_iter"
+    )
 
     # critical speeds
     critical_not_converged = (
@@ -108,6 +122,12 @@ class RESULTS(eqx.Enumeration):
         "the orbit, or raise steps_per_period"
     )
 
+    # differentiable bifurcation speeds (bifurcation_speed)
+    bifurcation_not_located = (
+        "the bifurcation was not located again from its record: the design change is too large for "
+        "one record (continue the branch on the new rotor), or raise locate_max_iter"
+    )
+
     # calibration (calibrate)
     calibration_not_converged = (
         "no start of the multistart least squares converged within max_steps: raise max_steps or "
@@ -125,7 +145,14 @@ def is_successful(result):
 
 
 def messages(result):
-    """The message of `result`: a string, or a nested list of strings for a batched result."""
+    """The message of `result`: a string, or a nested list of strings for a batched result.
+
+    **Raises:** `ValueError` when `result` is traced (call it on the returned result, outside
+    `jax.jit`).
+    """
+    if isinstance(result._value, jax.core.Tracer):
+        raise ValueError("message() needs a concrete result: call it outside jit/vmap (inspect "
+                         "`result` or `success` inside)")
     codes = np.asarray(result._value)
     names = RESULTS._index_to_message
     if codes.ndim == 0:
@@ -138,13 +165,35 @@ def where(pred, item, otherwise):
     return RESULTS.where(jnp.asarray(pred), item, otherwise)
 
 
-def throw_if_failed(token, result, throw):
+def code(result):
+    """The integer index of `result` (an int32 array), for packing into an integer carry."""
+    return result._value
+
+
+def from_code(value):
+    """The `RESULTS` item of the integer index `value` (from `code`; traceable, batched or not)."""
+    return EnumerationItem(jnp.asarray(value, dtype=jnp.int32), RESULTS)
+
+
+def throw_if_failed(token, result, throw, detail=None):
     """`token`, raising `result`'s message (inside `jax.jit` too) when `throw` and not successful.
 
-    `throw` is a Python bool (static). Under `jax.vmap` a failure in any lane raises for the
-    whole batch: call with ``throw=False`` there and inspect ``result``.
+    `throw` is a Python bool (static). A concrete failed `result` (a plain call) raises
+    `RuntimeError` at once, with ``detail()`` as its text when `detail` (a callable returning
+    the full message, with the numbers of the failure) is given, else the message; a traced one
+    (under `jax.jit`, `jax.grad`, `jax.vmap`) raises when the program runs, with the message of
+    `RESULTS` (through `equinox.branched_error_if`). Under `jax.vmap` a failure in any lane
+    raises for the whole batch: call with ``throw=False`` there and inspect ``result``.
     """
     if not throw:
+        return token
+    if not isinstance(result._value, jax.core.Tracer):
+        if np.any(np.asarray(result._value) != RESULTS.successful._value):
+            if detail is not None:
+                raise RuntimeError(detail())
+            failed = [m for m in np.atleast_1d(np.asarray(messages(result), dtype=object)).ravel()
+                      if m != RESULTS[RESULTS.successful]]
+            raise RuntimeError("; ".join(dict.fromkeys(failed)))
         return token
     return eqx.branched_error_if(
         token, result._value != RESULTS.successful._value, result._value, RESULTS._index_to_message

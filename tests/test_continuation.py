@@ -26,8 +26,8 @@ import pytest
 from nonlinear_models import DISK_NODE, K3, UNBALANCE_ME, duffing_jeffcott, radii, unbalance
 
 import rotorjax as rj
-from rotorjax._periodic.continuation import (MESSAGES, START_FAILED, Bifurcation, bifurcation_speed,
-                                             continuation)
+from rotorjax._periodic.continuation import Bifurcation, bifurcation_speed, continuation
+from rotorjax._results import RESULTS
 
 STEPS = 32
 SETTINGS = rj.ShootingSettings(steps_per_period=STEPS)
@@ -148,7 +148,7 @@ def test_discrete_closed_form_reduces_to_the_shared_one(duffing):
 def test_branch_turns_around_both_folds(branch, duffing):
     rotor, mats = duffing
     res = branch
-    assert int(res.status) == 0, res.message()
+    assert bool(res.success), res.message()
     speed, ts = _valid(res, "speed"), _valid(res, "tangent_speed")
     # Up, back down, up again: the tangent's speed component changes sign exactly twice.
     signs = np.sign(ts)
@@ -224,7 +224,7 @@ def test_first_neimark_sacker_point_is_the_onset_speed():
     ub = tuple(rj.examples.turbopump_unbalance())
     res = continuation(rotor, ub, TURBO_RANGE, settings=TURBO_SETTINGS, h0=0.45, h_max=0.45, max_points=6,
                        throw=False)
-    assert int(res.status) == 0, res.message()
+    assert bool(res.success), res.message()
     ns = [b for b in res.bifurcations if b.kind == "neimark_sacker"]
     assert ns and bool(ns[0].converged)
     onset = rj.onset_speed(rotor, ub, TURBO_RANGE, n_bracket=2, settings=TURBO_SETTINGS, tol=1e-12)
@@ -264,8 +264,8 @@ def test_a_branch_that_cannot_start_reports_its_status(duffing):
     # are traced values): the start fails, and says so.
     rotor, _ = duffing
     res = continuation(rotor, unbalance(), SPEED_RANGE, **{**BRANCH, "corrector_tol": 0.0})
-    assert int(res.status) == START_FAILED and int(res.n_points) == 0
-    assert res.message() == MESSAGES[START_FAILED] and not res.bifurcations
+    assert res.result == RESULTS.start_failed and int(res.n_points) == 0
+    assert res.message() == RESULTS[RESULTS.start_failed] and not res.bifurcations
     with pytest.raises(RuntimeError, match="did not converge at speed_range"):
         continuation(rotor, unbalance(), SPEED_RANGE, **{**BRANCH, "corrector_tol": 0.0, "throw": True})
 
@@ -288,7 +288,7 @@ def test_harmonic_balance_branch_folds_equal_the_continuous_closed_form(duffing,
 
     rotor, _ = duffing
     res = hb_branch
-    assert int(res.status) == 0, res.message()
+    assert bool(res.success), res.message()
     folds = sorted(float(b.speed) for b in res.bifurcations if b.kind == "fold")
     assert len(folds) == 2
     np.testing.assert_allclose(folds, fold_speeds(), rtol=1e-9)

@@ -28,8 +28,8 @@ import pytest
 from jax import monitoring
 
 import rotorjax as rj
-from rotorjax._periodic.harmonic_balance import (HB_NOT_CONVERGED, HB_OK, HarmonicBalanceProblem,
-                                                 harmonic_balance)
+from rotorjax._periodic.harmonic_balance import HarmonicBalanceProblem, harmonic_balance
+from rotorjax._results import RESULTS
 
 sys.path.insert(0, str(Path(__file__).parent))
 import nonlinear_models as nm  # noqa: E402
@@ -158,7 +158,7 @@ def three_branches():
 def test_hb_reaches_every_closed_form_branch(three_branches, harmonics):
     _, radii, out = three_branches
     for r, res in zip(radii, out[harmonics]):
-        assert int(res.status) == HB_OK
+        assert bool(res.success)
         np.testing.assert_allclose(float(res.amplitude(DISK)), r, rtol=CLOSED_FORM_RTOL)
         Q = np.abs(np.asarray(res.coefficients))
         others = np.delete(Q, 1, axis=0)
@@ -240,7 +240,7 @@ def test_non_convergence_is_reported(three_branches):
     x0 = closed_form_start(rotor, SPEED_THREE, radii[-1], 1, factor=1.01)
     kwargs = dict(harmonics=1, steps_per_period=STEPS, x0=x0, max_iter=0, stability=False)
     res = harmonic_balance(rotor, SPEED_THREE, UNB, throw=False, **kwargs)
-    assert int(res.status) == HB_NOT_CONVERGED and float(res.residual) > 1e-10
+    assert res.result == RESULTS.hb_not_converged and float(res.residual) > 1e-10
     assert "did not converge" in res.message()
     with pytest.raises(RuntimeError, match="did not converge"):
         harmonic_balance(rotor, SPEED_THREE, UNB, **kwargs)

@@ -35,7 +35,8 @@ from rotorjax._elements.nonlinear_laws import (ContactState, RubContact, Squeeze
                                                contact_state)
 from rotorjax._elements.unbalance import Unbalance
 from rotorjax._integrate.monolithic import MonolithicNewmark
-from rotorjax._integrate.time_response import SEAL_RUB, time_response
+from rotorjax._integrate.time_response import time_response
+from rotorjax._results import RESULTS
 
 # ---- tolerances (each named once) ------------------------------------------
 # PDIM vs monolithic: the same equations to Newton rtol 1e-12; what remains is
@@ -153,7 +154,7 @@ def bottoming(rotor):
 
 def test_sfd_bottoming_reported(rotor, bottoming):
     resp = bottoming
-    assert int(resp.status) == SEAL_RUB and int(resp.fault_node) == 0
+    assert resp.result == RESULTS.seal_rub and int(resp.fault_node) == 0
     assert float(resp.fault_eccentricity) >= 1
     msg = resp.message()
     assert "squeeze-film damper bottoming" in msg and "node 0" in msg

@@ -19,6 +19,7 @@ import pytest
 import rotorjax as rj
 from rotorjax._assembly import assemble
 from rotorjax._periodic.shooting import period_map
+from rotorjax._results import RESULTS, is_successful
 
 # Eigenvalues of the same one-period map computed two ways agree to round-off
 # accumulated over 64 steps of an 8x8 ... 28-DOF system (cond ~1e4): 1e-8.
@@ -138,7 +139,7 @@ def onset_fn():
 def test_onset_equals_linear_threshold(onset_fn):
     res = onset_fn(1e7)
     lin = rj.stability_threshold(jeffcott_like(1e7), (50.0, 5000.0), hysteretic="none")
-    assert int(res.status) == 0
+    assert bool(res.success)
     np.testing.assert_allclose(float(res.speed), float(lin.speed), rtol=ONSET_RTOL)
     # Its whirl frequency is that of the mode that loses stability, up to
     # Newmark's O((w dt)^2) frequency error.
@@ -160,7 +161,7 @@ def test_unbracketed_onset_reports_status(onset_fn):
     rotor = jeffcott_like()
     res = rj.onset_speed(rotor, UNBALANCE, (100.0, 300.0), n_bracket=3, settings=ONSET_SETTINGS,
                          throw=False)
-    assert int(res.status) == 1 and np.isinf(float(res.speed))
+    assert res.result == RESULTS.not_bracketed and np.isinf(float(res.speed))
     with pytest.raises(RuntimeError, match="no onset in speed_range"):
         rj.onset_speed(rotor, UNBALANCE, (100.0, 300.0), n_bracket=3, settings=ONSET_SETTINGS)
 
@@ -169,7 +170,7 @@ def test_shooting_non_convergence_is_reported():
     rotor = jeffcott_like()
     bad = rj.ShootingSettings(steps_per_period=STEPS, max_iter=0)
     res = rj.periodic_response(rotor, 500.0, UNBALANCE, settings=bad, throw=False)
-    assert int(res.status) == 1 and not bool(res.converged)
+    assert res.result == RESULTS.shooting_not_converged and not bool(res.converged)
     with pytest.raises(RuntimeError, match="did not converge"):
         rj.periodic_response(rotor, 500.0, UNBALANCE, settings=bad)
 
@@ -179,9 +180,9 @@ def test_sweep_with_one_bad_point(onset_fn):
     # "unstable at the lower end"; the others are unaffected.
     ks = jnp.array([1e7, 1.2e7, 1e5])
     res = jax.vmap(onset_fn)(ks)
-    status = np.asarray(res.status)
-    assert list(status[:2]) == [0, 0]
-    assert status[2] == 2 and float(res.speed[2]) == 420.0  # linear w_s there: 407.4 rad/s
+    assert np.asarray(res.success).tolist() == [True, True, False]
+    # linear w_s there: 407.4 rad/s
+    assert res.message()[2] == RESULTS[RESULTS.unstable_at_start] and float(res.speed[2]) == 420.0
     single = onset_fn(1.2e7)
     np.testing.assert_allclose(float(res.speed[1]), float(single.speed), rtol=1e-10)
 
@@ -216,8 +217,8 @@ def test_tangent_scan_monodromy_equals_jacfwd_with_a_seal():
     assert ecc > 0.1, ecc  # the seal force is far from linear there
     F = jax.jit(lambda y: monodromy_map(rotor, speed, unbalance, settings)(y))
     P = jax.jit(lambda y: period_map(rotor, speed, unbalance, settings)(y)[0])
-    yT, Phi, code = F(orbit.x0)
-    assert int(code) == 0
+    yT, Phi, fault = F(orbit.x0)
+    assert bool(is_successful(fault))
     np.testing.assert_allclose(np.asarray(yT), np.asarray(P(orbit.x0)), rtol=0,
                                atol=1e-10 * float(jnp.max(jnp.abs(yT))))
     auto = jax.jit(jax.jacfwd(lambda y: period_map(rotor, speed, unbalance, settings)(y)[0]))(orbit.x0)

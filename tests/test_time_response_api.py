@@ -4,7 +4,7 @@ Sources:
 - The step-count rule (README, "Nonlinear time integration and stability"):
   ``n_steps = ceil(t_end / dt)`` (exact when ``t_end / dt`` is whole to a
   relative 1e-9), rounded up to a multiple of `save_every`; the run reports
-  its end as `TimeResponse.t_final`.
+  its end as `TimeResponseResults.t_final`.
 - The seal Newton tolerance policy: `rotorjax._tolerances` (rtol 1e-12, atol
   1e-12 x the smallest seal clearance, 30 iterations), overridable per call.
 
@@ -17,7 +17,8 @@ import numpy as np
 import pytest
 
 import rotorjax as rj  # enables float64
-from rotorjax._integrate.time_response import NEWTON_FAILED, _step_counts, time_response
+from rotorjax._integrate.time_response import _step_counts, time_response
+from rotorjax._results import RESULTS
 from rotorjax._tolerances import (NEWTON_ATOL_PER_CLEARANCE, NEWTON_MAX_ITER, NEWTON_RTOL,
                                   seal_newton_tolerances)
 
@@ -99,7 +100,7 @@ def test_override_is_honoured(default_run, rotor, unbalance):
     # One iteration cannot converge the seal solve: a reported Newton failure.
     capped = time_response(rotor, SPEED, T_END, DT, unbalance, save_every=SAVE_EVERY,
                            newton_max_iter=1, throw=False)
-    assert int(capped.status) == NEWTON_FAILED and capped.newton_max_iter == 1
+    assert capped.result == RESULTS.newton_failed and capped.newton_max_iter == 1
     assert "within 1 iterations" in capped.message()
 
 

@@ -3,11 +3,14 @@
 import equinox as eqx
 import jax
 import jax.numpy as jnp
+import numpy as np
 from jax import Array
 
 from .._compile import compiled
 from .._implicit import implicit_root
 from .modal import modal_core
+from .._checks import check_hysteretic, check_num_modes
+from .._results import RESULTS, is_successful, messages
 
 # Two forward roots closer than this (relative) are one degenerate pair
 # (isotropic rotor without gyroscopic or circulatory splitting).
@@ -26,11 +29,27 @@ class CriticalSpeedResults(eqx.Module):
     - `converged`: (num_modes,) bool; False where Newton did not reach `rtol`
       (e.g. a disk with Ip > Id has no forward critical for that mode).
     - `residual`: (num_modes,) ``|wd_k(w) - w| / w`` at the returned speed.
+    - `result`: a `RESULTS` item: `successful` when every mode converged, else
+      `critical_not_converged` (`converged` says which modes).
     """
 
     speed: Array
     converged: Array
     residual: Array
+    result: RESULTS
+
+    @property
+    def success(self):
+        """True when every requested critical speed converged."""
+        return is_successful(self.result)
+
+    def message(self):
+        """What happened, naming the modes that did not converge."""
+        text = messages(self.result)
+        if isinstance(text, str) and not bool(self.success):
+            bad = [k for k, ok in enumerate(np.asarray(self.converged)) if not ok]
+            text += f" (modes {bad}; a disk with Ip > Id has no forward critical speed for its mode)"
+        return text
 
 
 def forward_wds(rotor, speed, num_candidates, hysteretic="rotating_frame"):
@@ -127,11 +146,15 @@ def critical_speeds(rotor, num_modes=3, rtol=1e-10, max_iter=50, hysteretic="non
     **Returns:** `CriticalSpeedResults`. Compiled once per rotor structure
     and setting.
     """
+    check_num_modes(num_modes, rotor, "critical_speeds", maximum=rotor.ndof, why=" (the rotor's ndof)")
+    check_hysteretic(hysteretic, "critical_speeds")
     w, err, slope = _critical_search(jax.lax.stop_gradient(rotor), num_modes, rtol, max_iter, hysteretic)
     n_cand = min(2 * num_modes + 6, rotor.ndof)
     # Each root depends on its own speed only: a diagonal Jacobian.
     speed = implicit_root(_residual_jit, w, jnp.diag(slope), (rotor, n_cand, hysteretic))
-    return CriticalSpeedResults(speed=speed, converged=err <= rtol, residual=err)
+    converged = err <= rtol
+    result = RESULTS.where(jnp.all(converged), RESULTS.successful, RESULTS.critical_not_converged)
+    return CriticalSpeedResults(speed=speed, converged=converged, residual=err, result=result)
 
 
 _residual_jit = compiled(_residual)

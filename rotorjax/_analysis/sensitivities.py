@@ -115,7 +115,7 @@ def sensitivities(quantity, rotor, label="y") -> SensitivityResults:
     value = float(value)
     if not np.isfinite(value):
         raise FloatingPointError(f"sensitivities: {label} = {value} at this rotor; the analysis failed, "
-                                 "so it has no derivative (check its status with throw=True)")
+                                 "so it has no derivative (call it with throw=True, or read its result and message())")
     names, params, raw = _collect(rotor, grads)
     bad = [nm for nm, r in zip(names, raw) if not np.isfinite(r)]
     if bad:

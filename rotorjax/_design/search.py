@@ -12,23 +12,14 @@ import numpy as np
 from jax import Array
 
 from .._compile import compiled
+from .._results import RESULTS, is_successful, messages
 from .problem import LEAKAGE_RTOL, _evaluate, _leakage, _objective, _onsets, _radius_top, _unit
 
-# `optimise_seal` gives up (status max_steps) after this many optimiser updates
+# `optimise_seal` gives up (`RESULTS.max_steps`) after this many optimiser updates
 # in a row that leave the design unchanged.
 STALL_UPDATES = 10
 
-DESIGN_CONVERGED, DESIGN_MAX_STEPS, DESIGN_ONSET_FAILED = range(3)
-MESSAGES = {
-    DESIGN_CONVERGED: "converged: the gradient not blocked by a bound is below gtol",
-    DESIGN_MAX_STEPS: "max_steps reached before the gradient fell below gtol: the best iterate is "
-                      "returned; raise max_steps or gtol, or tune the optimiser's learning rate",
-    DESIGN_ONSET_FAILED: "the onset speed failed at an iterate (not bracketed or shooting failed): "
-                         "widen the onset strategy's speed_range; the best iterate so far is returned",
-}
-
-
-class SealDesignResult(eqx.Module):
+class SealDesignResults(eqx.Module):
     """The seal optimiser's best design and its path.
 
     - `length`, `radius`: the best design, m (the best evaluated iterate).
@@ -38,7 +29,10 @@ class SealDesignResult(eqx.Module):
       every evaluated iterate, in order (m, m, rad/s, kg/s).
     - `path_onset`: (n_iter, nk) ``w_s``, rad/s; `path_ok`: (n_iter, nk) bool.
     - `evaluations`: onset-speed solves, ``n_iter * nk`` (each with its gradient).
-    - `iterations`: ``n_iter``; `status`: 0 converged, 1 max_steps, 2 onset failed.
+    - `iterations`: ``n_iter``.
+    - `result`: a `RESULTS` item: `RESULTS.successful` (the free gradient is below
+      gtol), `RESULTS.max_steps` or `RESULTS.onset_failed`; `success` and
+      `message()` read it.
     - `radius_top`: the largest radius that can meet the leakage limit, m.
     """
 
@@ -55,15 +49,17 @@ class SealDesignResult(eqx.Module):
     path_ok: Array
     evaluations: int
     iterations: int
-    status: int
+    result: RESULTS
     radius_top: Array
 
     @property
     def success(self):
-        return self.status == DESIGN_CONVERGED
+        """True where the optimiser converged (bool array)."""
+        return is_successful(self.result)
 
     def message(self):
-        return MESSAGES[int(self.status)]
+        """What happened and what to change (str)."""
+        return messages(self.result)
 
 
 def default_optimiser():
@@ -83,7 +79,7 @@ def default_optimiser():
     return optax.rprop(0.15, max_step_size=0.5)
 
 
-def optimise_seal(problem, *, optimiser=None, start=None, max_steps=20, gtol=1.0) -> SealDesignResult:
+def optimise_seal(problem, *, optimiser=None, start=None, max_steps=20, gtol=1.0) -> SealDesignResults:
     """Maximise the soft-min margin of `problem` over seal length and radius.
 
     Gradient ascent with an optax transformation on exact gradients of the
@@ -114,7 +110,8 @@ def optimise_seal(problem, *, optimiser=None, start=None, max_steps=20, gtol=1.0
     - `gtol`: optimality tolerance on the free components of ``dJ/ds``, rad/s
       per unit range (> 0).
 
-    **Returns:** `SealDesignResult`.
+    **Returns:** `SealDesignResults` (no ``throw``: a run that stops early returns its best
+    iterate, with `result` saying why).
 
     **Raises:** `ValueError` for ``max_steps < 1`` or ``gtol <= 0``.
     """
@@ -132,18 +129,18 @@ def optimise_seal(problem, *, optimiser=None, start=None, max_steps=20, gtol=1.0
         s = _unit(problem, r_top, jnp.asarray(float(start[0])), jnp.asarray(float(start[1])))
     state = optimiser.init(s)
     update = jax.jit(optimiser.update)
-    rows, status, stalled, fresh = [], DESIGN_MAX_STEPS, 0, True
+    rows, result, stalled, fresh = [], RESULTS.max_steps, 0, True
     while len(rows) < int(max_steps) and stalled < STALL_UPDATES:
         if fresh:
             J, g, L, R, w, ok, q = _evaluate(problem, r_top, s)
             rows.append((L, R, J, q, w, ok))
             if not bool(jnp.all(ok)):
-                status = DESIGN_ONSET_FAILED
+                result = RESULTS.onset_failed
                 break
             # First-order optimality on the square: the gradient components no bound blocks.
             blocked = ((s <= 0) & (g < 0)) | ((s >= 1) & (g > 0))
             if float(jnp.max(jnp.where(blocked, 0.0, jnp.abs(g)))) <= gtol:
-                status = DESIGN_CONVERGED
+                result = RESULTS.successful
                 break
         updates, state = update(-g, state, s)
         s_new = jnp.clip(optax.apply_updates(s, updates), 0.0, 1.0)
@@ -152,22 +149,22 @@ def optimise_seal(problem, *, optimiser=None, start=None, max_steps=20, gtol=1.0
         fresh = not bool(jnp.all(s_new == s))
         stalled = 0 if fresh else stalled + 1
         s = s_new
-    return _result(problem, rows, status, r_top)
+    return _result(problem, rows, result, r_top)
 
 
-def _result(problem, rows, status, r_top):
+def _result(problem, rows, result, r_top):
     L, R, J, q, w, ok = (np.asarray(jnp.stack(col)) for col in zip(*rows))
     good = np.all(ok, axis=1) & (q <= float(problem.leakage_limit) * (1 + LEAKAGE_RTOL))
     i = int(np.argmax(np.where(good, J, -np.inf))) if good.any() else len(rows) - 1
-    return SealDesignResult(
+    return SealDesignResults(
         length=jnp.asarray(L[i]), radius=jnp.asarray(R[i]), objective=jnp.asarray(J[i]),
         onset=jnp.asarray(w[i]), leakage=jnp.asarray(q[i]), path_length=jnp.asarray(L),
         path_radius=jnp.asarray(R), path_objective=jnp.asarray(J), path_leakage=jnp.asarray(q),
         path_onset=jnp.asarray(w), path_ok=jnp.asarray(ok), evaluations=len(rows) * w.shape[1],
-        iterations=len(rows), status=status, radius_top=r_top)
+        iterations=len(rows), result=result, radius_top=r_top)
 
 
-class SealGridResult(eqx.Module):
+class SealGridResults(eqx.Module):
     """A brute-force grid over the seal design box.
 
     - `lengths`: (nL,) m; `radii`: (nR,) m (both include the bounds).
@@ -203,7 +200,7 @@ def _grid(problem, L, R, batch_size):
     return jax.lax.map(point, jnp.stack([L, R], axis=1), batch_size=batch_size)
 
 
-def seal_grid(problem, n_length=8, n_radius=8, *, batch_size=None) -> SealGridResult:
+def seal_grid(problem, n_length=8, n_radius=8, *, batch_size=None) -> SealGridResults:
     """Evaluate `problem` on an ``n_length x n_radius`` grid spanning its bounds.
 
     All points are solved at once (`jax.vmap`, or in vmapped chunks of
@@ -213,7 +210,7 @@ def seal_grid(problem, n_length=8, n_radius=8, *, batch_size=None) -> SealGridRe
     **Arguments:** `problem`: a `SealDesignProblem`; `n_length`, `n_radius`:
     points per axis (>= 2); `batch_size`: points solved together (default all).
 
-    **Returns:** `SealGridResult`.
+    **Returns:** `SealGridResults`.
 
     **Raises:** `ValueError` for fewer than 2 points on an axis or ``batch_size < 1``.
     """
@@ -232,7 +229,7 @@ def seal_grid(problem, n_length=8, n_radius=8, *, batch_size=None) -> SealGridRe
     i = jnp.argmax(jnp.where(feasible, J, -jnp.inf))
     any_ok = jnp.any(feasible)
     pick = lambda a: jnp.where(any_ok, a[i], jnp.nan)
-    return SealGridResult(
+    return SealGridResults(
         lengths=Ls, radii=Rs, onset=w.reshape(*shape, -1), ok=ok.reshape(*shape, -1),
         objective=J.reshape(shape), leakage=q.reshape(shape), feasible=feasible.reshape(shape),
         best_length=pick(LL), best_radius=pick(RR), best_objective=pick(J), best_onset=pick(w),

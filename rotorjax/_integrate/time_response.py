@@ -12,7 +12,6 @@ has a fixed shape under `jax.vmap`.
 """
 
 from functools import partial
-from typing import NamedTuple
 
 import equinox as eqx
 import jax
@@ -20,32 +19,28 @@ import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
-from .._checks import concrete
+from .._checks import check_speed, check_time_steps, concrete
+from .._results import RESULTS, code, from_code, is_successful, throw_if_failed, where
 from .._tolerances import seal_newton_tolerances
 from .newmark import NewtonSettings, initial_state, linear_model
 from .pdim import PDIM
+from .stepper import check_stepper
 
-SUCCESSFUL, SEAL_RUB, NEWTON_FAILED, NONFINITE = 0, 1, 2, 3
+# The outcomes of a run, as the integer indices of their `RESULTS` items: the scan packs the
+# fault record into one integer vector (see `_CODE` below).
+_OK, _RUB, _NEWTON, _NONFINITE = (int(code(r)) for r in (
+    RESULTS.successful, RESULTS.seal_rub, RESULTS.newton_failed, RESULTS.nonfinite))
 # t_end within this relative tolerance of n * dt counts as exactly n steps (decimal
 # inputs like 0.1 / 1e-4 are not exact in binary); otherwise the count rounds up.
 STEP_COUNT_RTOL = 1e-9
-# Messages used when the failure is raised under jit/vmap, where the details
-# (time, node, residual) are traced; call with throw=False to read them.
-_TRACED_MESSAGES = (
-    "",
-    "time_response: a seal eccentricity reached 1 (rub). Call with throw=False and read "
-    "TimeResponse.message() for the node and time.",
-    "time_response: Newton did not converge on the seal coordinates. Reduce dt, raise "
-    "newton_max_iter or loosen newton_rtol/newton_atol; throw=False gives the step.",
-    "time_response: the state became non-finite. Reduce dt or check the model; throw=False "
-    "gives the step.",
-)
+class IntegrationFault(eqx.Module):
+    """The fault record of a run (scalars), as `integrate_period` returns it.
 
+    `result` is `RESULTS.successful`, `RESULTS.seal_rub`, `RESULTS.newton_failed` or
+    `RESULTS.nonfinite`; `success` reads it.
+    """
 
-class Status(NamedTuple):
-    """The fault record of a run (scalars), as `integrate_period` returns it."""
-
-    code: Array  # int: SUCCESSFUL, SEAL_RUB, NEWTON_FAILED or NONFINITE
+    result: RESULTS
     step: Array  # int: index k of the failed step t_k -> t_{k+1}; -1: none / initial state
     time: Array  # time of the fault (t_{k+1}), s
     node: Array  # int: node of the rubbing seal, -1 otherwise
@@ -54,8 +49,13 @@ class Status(NamedTuple):
     iterations: Array  # int: Newton iterations summed over the good steps
     max_iterations: Array  # int: most Newton iterations in one good step
 
+    @property
+    def success(self):
+        """True where the run finished without a fault (bool array)."""
+        return is_successful(self.result)
 
-class TimeResponse(eqx.Module):
+
+class TimeResponseResults(eqx.Module):
     """A time response, saved every `save_every` steps (``n_saved = n_steps / save_every + 1``).
 
     - `t`: (n_saved,) times, s.
@@ -63,8 +63,10 @@ class TimeResponse(eqx.Module):
       ``t0 + t_end`` by less than one save block (see `time_response`).
     - `q`, `qdot`: (n_saved, ndof) displacements (m, rad) and velocities.
     - `speed`: spin, rad/s.
-    - `status`: int code, 0 (`SUCCESSFUL`), 1 (`SEAL_RUB`), 2 (`NEWTON_FAILED`),
-      3 (`NONFINITE`). After a fault the saved state stays at the last good step.
+    - `result`: a `RESULTS` item: `RESULTS.successful`, `RESULTS.seal_rub`,
+      `RESULTS.newton_failed` or `RESULTS.nonfinite`; `success` reads it and
+      `message()` says what failed, where and when, and what to change. After a
+      fault the saved state stays at the last good step.
     - `fault_step`: index ``k`` of the failed step ``t_k -> t_{k+1}`` (-1: none,
       or the initial state).
     - `fault_time`: ``t_{k+1}``, s. `fault_node`: node of the rubbing seal (-1 otherwise).
@@ -82,7 +84,7 @@ class TimeResponse(eqx.Module):
     q: Array
     qdot: Array
     speed: Array
-    status: Array
+    result: RESULTS
     fault_step: Array
     fault_time: Array
     fault_node: Array
@@ -98,18 +100,19 @@ class TimeResponse(eqx.Module):
     @property
     def success(self):
         """True where the run finished without a fault (bool array)."""
-        return self.status == SUCCESSFUL
+        return is_successful(self.result)
 
     def message(self):
         """What failed, where and when (str); a list of str for a batched response."""
-        fields = ("status", "fault_step", "fault_time", "fault_node", "fault_residual",
+        fields = ("result", "fault_step", "fault_time", "fault_node", "fault_residual",
                   "fault_eccentricity", "max_newton_iterations", "dt")
         values = {f: concrete(getattr(self, f)) for f in fields}
+        values["result"] = concrete(code(self.result))
         names = dict(self.fault_names[::-1])  # the first element at a node names it
         if any(v is None for v in values.values()):
-            raise ValueError("TimeResponse.message() needs concrete values: call it outside "
-                             "jit/vmap (use .status inside)")
-        shape = values["status"].shape
+            raise ValueError("TimeResponseResults.message() needs concrete values: call it outside "
+                             "jit/vmap (use .result or .success inside)")
+        shape = values["result"].shape
         if not shape:
             return _message(self.newton_max_iter, names, **{k: v.item() for k, v in values.items()})
         bcast = {k: np.broadcast_to(v, shape + v.shape[len(shape):]) for k, v in values.items()}
@@ -117,22 +120,22 @@ class TimeResponse(eqx.Module):
                 for i in np.ndindex(shape)]
 
 
-def _message(newton_max_iter, names, status, fault_step, fault_time, fault_node, fault_residual,
+def _message(newton_max_iter, names, result, fault_step, fault_time, fault_node, fault_residual,
              fault_eccentricity, max_newton_iterations, dt):
     when = ("at the initial state" if fault_step < 0
             else f"at t = {fault_time:.6g} s (step {fault_step}, dt = {dt:.3g} s)")
     frozen = " The state is frozen at the last good step from then on."
-    if status == SUCCESSFUL:
+    if result == _OK:
         return f"successful (at most {max_newton_iterations} Newton iterations in a step)"
-    if status == SEAL_RUB and names.get(fault_node, "seal rub") != "seal rub":
+    if result == _RUB and names.get(fault_node, "seal rub") != "seal rub":
         return (f"{names[fault_node]}: the nonlinear element at node {fault_node} reached "
                 f"eccentricity {fault_eccentricity:.4g} >= 1 {when}, where its force law is "
                 "singular. Reduce the unbalance or check its clearance." + frozen)
-    if status == SEAL_RUB:
+    if result == _RUB:
         return (f"seal rub: the seal at node {fault_node} reached eccentricity "
                 f"{fault_eccentricity:.4g} >= 1 {when}; the rotor touches the seal, where the "
                 "seal force law is singular. Reduce the unbalance or check the clearance." + frozen)
-    if status == NEWTON_FAILED:
+    if result == _NEWTON:
         return (f"Newton failure: the seal solve did not converge {when} within "
                 f"{newton_max_iter} iterations (residual max|g| = {fault_residual:.3g} N). "
                 "Reduce dt, raise newton_max_iter or loosen newton_rtol/newton_atol." + frozen)
@@ -151,26 +154,27 @@ def _initial_record(model, state, t0):
     i2 = np.asarray(model.seal_dofs, dtype=int)
     ecc = model.eccentricity(state.q[i2]) if len(i2) else jnp.zeros(1)
     finite = jnp.all(jnp.isfinite(jnp.concatenate(state)))
-    code = jnp.where(jnp.max(ecc) >= 1, SEAL_RUB, jnp.where(finite, SUCCESSFUL, NONFINITE))
-    ints = jnp.stack([code, -1, jnp.argmax(ecc), 0, 0])
+    start = where(jnp.max(ecc) >= 1, RESULTS.seal_rub,
+                  where(finite, RESULTS.successful, RESULTS.nonfinite))
+    ints = jnp.stack([code(start), -1, jnp.argmax(ecc), 0, 0])
     return ints, jnp.stack([jnp.asarray(t0, dtype=float), 0.0, jnp.max(ecc)])
 
 
-def _unpack(model, ints, floats) -> Status:
+def _unpack(model, ints, floats) -> IntegrationFault:
     nodes = jnp.asarray([s.n for s in model.seals] or [-1])
-    code = ints[_CODE]
-    return Status(code=code, step=ints[_STEP], time=floats[_TIME],
-                  node=jnp.where(code == SEAL_RUB, nodes[ints[_SEAL]], -1),
-                  residual=floats[_RESIDUAL], eccentricity=floats[_ECCENTRICITY],
-                  iterations=ints[_ITERATIONS], max_iterations=ints[_MAX_ITERATIONS])
+    result = from_code(ints[_CODE])
+    return IntegrationFault(result=result, step=ints[_STEP], time=floats[_TIME],
+                            node=jnp.where(result == RESULTS.seal_rub, nodes[ints[_SEAL]], -1),
+                            residual=floats[_RESIDUAL], eccentricity=floats[_ECCENTRICITY],
+                            iterations=ints[_ITERATIONS], max_iterations=ints[_MAX_ITERATIONS])
 
 
 def _classify(info, q):
     # q'' and q' are affine in q and the old (finite) state, so q suffices.
     finite = jnp.isfinite(jnp.sum(q))
-    return jnp.where(info.eccentricity >= 1, SEAL_RUB,
-                     jnp.where(~info.converged, NEWTON_FAILED,
-                               jnp.where(finite, SUCCESSFUL, NONFINITE)))
+    return code(where(info.eccentricity >= 1, RESULTS.seal_rub,
+                      where(~info.converged, RESULTS.newton_failed,
+                            where(finite, RESULTS.successful, RESULTS.nonfinite))))
 
 
 def advance_guarded(step, system, t0, carry, k):
@@ -184,13 +188,13 @@ def advance_guarded(step, system, t0, carry, k):
     state, ints, floats = carry
     t = t0 + k * system.coeffs.dt  # from the step index: no accumulated round-off
     new, info = step(system, state, t)
-    code = _classify(info, jax.tree_util.tree_leaves(new)[0])
-    running = ints[_CODE] == SUCCESSFUL
-    good, fresh = running & (code == SUCCESSFUL), running & (code != SUCCESSFUL)
+    outcome = _classify(info, jax.tree_util.tree_leaves(new)[0])
+    running = ints[_CODE] == _OK
+    good, fresh = running & (outcome == _OK), running & (outcome != _OK)
     state = jax.tree.map(lambda a, b: jnp.where(good, a, b), new, state)
     it = jnp.where(good, info.iterations, 0)
     mark = partial(jnp.where, fresh)
-    ints = jnp.stack([mark(code, ints[_CODE]), mark(k, ints[_STEP]), mark(info.seal, ints[_SEAL]),
+    ints = jnp.stack([mark(outcome, ints[_CODE]), mark(k, ints[_STEP]), mark(info.seal, ints[_SEAL]),
                       ints[_ITERATIONS] + it, jnp.maximum(ints[_MAX_ITERATIONS], it)])
     floats = mark(jnp.stack([t + system.coeffs.dt, info.residual, info.eccentricity]), floats)
     return state, ints, floats
@@ -199,7 +203,7 @@ def advance_guarded(step, system, t0, carry, k):
 def integrate_saved(solver, system, state0, t0, n_blocks: int, block: int):
     """Integrate ``n_blocks * block`` steps from `state0` at `t0` (s), saving after every block.
 
-    **Returns:** ``(final state, Status, (q, qdot))`` with ``q``, ``qdot`` of
+    **Returns:** ``(final state, IntegrationFault, (q, qdot))`` with ``q``, ``qdot`` of
     shape (n_blocks, ndof), the states at ``t0 + (i + 1) block dt``.
     """
     ints, floats = _initial_record(system.model, state0, t0)  # a faulty start stays frozen
@@ -224,7 +228,7 @@ def integrate_period(system, state, t0, n_steps: int, solver=PDIM()):
 
     The map ``state(t0) -> state(t0 + n_steps dt)`` for shooting: pure, and
     `jax.jacfwd`-able through every step (the seal solves carry implicit
-    derivatives). **Returns:** ``(NewmarkState, Status)``.
+    derivatives). **Returns:** ``(NewmarkState, IntegrationFault)``.
     """
     state, status, _ = integrate_saved(solver, system, state, t0, 1, n_steps)
     return state, status
@@ -260,14 +264,14 @@ def _run(solver, system, state0, t0, n_blocks, block):
     _, st, (q, qdot) = integrate_saved(solver, system, state0, t0, n_blocks, block)
     dt = system.coeffs.dt
     t = t0 + dt * block * jnp.arange(n_blocks + 1)
-    return TimeResponse(t=t,
-                        q=jnp.concatenate([state0.q[None], q]),
-                        qdot=jnp.concatenate([state0.qdot[None], qdot]), speed=system.model.speed,
-                        status=st.code, fault_step=st.step, fault_time=st.time, fault_node=st.node,
-                        fault_residual=st.residual, fault_eccentricity=st.eccentricity,
-                        newton_iterations=st.iterations, max_newton_iterations=st.max_iterations,
-                        dt=dt, t_final=t[-1], newton_max_iter=system.newton.max_iter,
-                        fault_names=tuple((e.n, getattr(e, "fault_name", "seal rub")) for e in system.model.seals))
+    return TimeResponseResults(t=t,
+                           q=jnp.concatenate([state0.q[None], q]),
+                           qdot=jnp.concatenate([state0.qdot[None], qdot]), speed=system.model.speed,
+                           result=st.result, fault_step=st.step, fault_time=st.time, fault_node=st.node,
+                           fault_residual=st.residual, fault_eccentricity=st.eccentricity,
+                           newton_iterations=st.iterations, max_newton_iterations=st.max_iterations,
+                           dt=dt, t_final=t[-1], newton_max_iter=system.newton.max_iter,
+                           fault_names=tuple((e.n, getattr(e, "fault_name", "seal rub")) for e in system.model.seals))
 
 
 def _step_counts(t_end, dt, save_every):
@@ -307,21 +311,19 @@ def _initial_conditions(rotor, x0):
     return q0, qdot0
 
 
-def _raise_if_failed(resp):
-    status = concrete(resp.status)
-    if status is None:  # under jit/vmap: a runtime error with a generic message
-        q = eqx.branched_error_if(resp.q, resp.status != SUCCESSFUL, resp.status, _TRACED_MESSAGES)
-        return eqx.tree_at(lambda r: r.q, resp, q)
-    if np.any(status != SUCCESSFUL):
-        msg = resp.message()
-        raise RuntimeError(msg if isinstance(msg, str) else "\n".join(
-            f"[{i}] {m}" for i, m in enumerate(msg) if not m.startswith("successful")))
-    return resp
+def _detail(resp):
+    msg = resp.message()
+    return msg if isinstance(msg, str) else "\n".join(
+        f"[{i}] {m}" for i, m in enumerate(msg) if not m.startswith("successful"))
+
+
+def _raise_if_failed(resp, throw):
+    return throw_if_failed(resp, resp.result, throw, lambda: _detail(resp))
 
 
 def time_response(rotor, speed, t_end, dt, unbalance=(), x0=None, *, save_every=1, t0=0.0,
                   newton_rtol=None, newton_atol=None, newton_max_iter=None, solver=PDIM(),
-                  throw=True) -> TimeResponse:
+                  throw=True) -> TimeResponseResults:
     """Nonlinear time response of `rotor` at constant `speed`, Newmark average acceleration.
 
     Integrates ``M q'' + (C + speed G) q' + (K + speed K_v) q = f(t) + F_s``
@@ -329,7 +331,9 @@ def time_response(rotor, speed, t_end, dt, unbalance=(), x0=None, *, save_every=
     ``f`` the forward-rotating unbalance force) with fixed step `dt` by PDIM:
     the linear DOFs are condensed exactly onto the seal nodes' (x, y) and only
     those are solved by Newton. With no seal each step is a factorised linear
-    solve. The initial acceleration comes from the equation of motion.
+    solve. The initial acceleration comes from the equation of motion. The hysteretic
+    circulatory term is left out in the time domain (``s = 0``, `newmark.HYSTERETIC_SIGN`;
+    `rotorjax._analysis.modal` explains why), as in every analysis built on this one.
 
     **Arguments:**
 
@@ -339,7 +343,7 @@ def time_response(rotor, speed, t_end, dt, unbalance=(), x0=None, *, save_every=
     - `t_end`: duration, s; `dt`: time step, s (both concrete). The run takes
       ``n_steps = ceil(t_end / dt)`` steps (exactly ``t_end / dt`` when that
       is whole to a relative 1e-9), rounded up to a multiple of `save_every`;
-      it ends at ``TimeResponse.t_final = t0 + n_steps dt``, which may exceed
+      it ends at ``TimeResponseResults.t_final = t0 + n_steps dt``, which may exceed
       ``t0 + t_end`` by less than one save block (``save_every dt``).
     - `unbalance`: sequence of `Unbalance`.
     - `x0`: ``(q0, qdot0)``, each (ndof,), m and m/s (rad, rad/s); default rest.
@@ -353,16 +357,20 @@ def time_response(rotor, speed, t_end, dt, unbalance=(), x0=None, *, save_every=
       value overrides its default.
     - `solver`: `PDIM()` (default) or `MonolithicNewmark()` (Newton on all DOFs;
       the reference).
-    - `throw`: raise when the run fails. Outside jit/vmap that is a
-      `RuntimeError` with `TimeResponse.message()`; under jit/vmap an
-      `eqx.error_if` runtime error with a generic message. Use ``throw=False``
-      under `jax.vmap` and read the per-element `status`.
+    - `throw`: raise `RuntimeError` when the run fails, inside `jax.jit` too.
+      A plain call raises with `TimeResponseResults.message()` (node, time,
+      step); a traced one with the message of its `RESULTS` item (the numbers
+      are traced). Under `jax.vmap` one failing run raises for the whole batch:
+      pass ``throw=False`` there and inspect `result` (or `success`) per run.
 
-    **Returns:** a `TimeResponse`.
+    **Returns:** a `TimeResponseResults`.
 
     **Raises:** `ValueError` for bad arguments; `RuntimeError` (``throw=True``)
     for a seal rub (eccentricity >= 1), a Newton failure or a non-finite state.
     """
+    check_stepper(solver, "time_response")
+    check_speed(speed, "time_response")
+    check_time_steps(t_end, dt)
     n_blocks, block = _step_counts(t_end, dt, save_every)
     rtol, atol, max_iter = seal_newton_tolerances(rotor, newton_rtol, newton_atol, newton_max_iter,
                                                   prefix="newton_")
@@ -371,4 +379,4 @@ def time_response(rotor, speed, t_end, dt, unbalance=(), x0=None, *, save_every=
     system, state0 = _build(solver, rotor, f(speed), f(dt), tuple(unbalance), q0, qdot0, f(t0),
                             f(rtol), f(atol), max_iter)
     resp = _run(solver, system, state0, f(t0), n_blocks, block)
-    return _raise_if_failed(resp) if throw else resp
+    return _raise_if_failed(resp, throw)

@@ -13,7 +13,8 @@ import abc
 
 import equinox as eqx
 import jax
-import jax.numpy as jnp
+
+from .._results import RESULTS
 
 
 class AbstractBranchProblem(eqx.Module):
@@ -51,12 +52,13 @@ class AbstractBranchProblem(eqx.Module):
         one period of orbit ``x``, m."""
 
     def linearise(self, x, speed):
-        """``(R, R_x, R_speed, integration code)`` at ``(x, speed)``; default: one forward-mode
-        pass (`jax.jacfwd`) of `residual` (code 0). A corrector that has its Jacobian anyway
-        (shooting's monodromy) overrides it."""
+        """``(R, R_x, R_speed, integration result)`` at ``(x, speed)``, the result a `RESULTS`
+        item; default: one forward-mode pass (`jax.jacfwd`) of `residual`
+        (`RESULTS.successful`). A corrector that has its Jacobian anyway (shooting's monodromy)
+        overrides it."""
         (R_x, R_w), R = jax.jacfwd(lambda a, w: (self.residual(a, w),) * 2, argnums=(0, 1),
                                    has_aux=True)(x, speed)
-        return R, R_x, R_w, jnp.asarray(0)
+        return R, R_x, R_w, RESULTS.successful
 
     def multipliers_at(self, x, speed, R_x):
         """The multipliers at a converged point whose ``R_x`` (from `linearise`) is known; default

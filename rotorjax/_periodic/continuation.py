@@ -50,13 +50,15 @@ import jax
 import jax.numpy as jnp
 from jax import Array
 
-from .._checks import concrete
+from .. import _bracket
+from .._checks import check_speed_range, concrete
 from .._compile import compiled
 from .._implicit import implicit_scalar_root
 from .._dofs import translation_dofs
 from .._integrate.newmark import initial_state
 from .._integrate.pdim import PDIM
 from .._integrate.time_response import integrate_saved
+from .._results import RESULTS, is_successful, messages, throw_if_failed, where
 from .branch import AbstractBranchProblem
 from .floquet import REAL_MULTIPLIER_RTOL
 from .shooting import ShootingSettings, linear_guess, monodromy_map, period_map, _system
@@ -64,19 +66,6 @@ from .shooting import ShootingSettings, linear_guess, monodromy_map, period_map,
 START, STEP, LOCATE = 0, 1, 2
 FOLD, NEIMARK_SACKER, PERIOD_DOUBLING = 0, 1, 2
 KINDS = ("fold", "neimark_sacker", "period_doubling")
-OK, MAX_POINTS, STEP_TOO_SMALL, START_FAILED, LEFT_RANGE = range(5)
-MESSAGES = {
-    OK: "success: the branch reached speed_range[1]",
-    MAX_POINTS: "max_points points were stored before the branch reached speed_range[1]: raise "
-                "max_points or h_max",
-    STEP_TOO_SMALL: "the corrector failed with a step below h_min (turning point too sharp, "
-                    "integration fault, or the branch ends): lower h_min or h0, or raise the "
-                    "corrector's max_iter",
-    START_FAILED: "the corrector did not converge at speed_range[0] from the linear response: "
-                  "start at a lower speed or raise corrector_max_iter",
-    LEFT_RANGE: "the branch turned back below speed_range[0] (speed_range[0] minus one speed "
-                "range): widen speed_range",
-}
 
 
 # ---------------------------------------------------------------- the shooting corrector
@@ -128,14 +117,14 @@ class ShootingProblem(AbstractBranchProblem):
         return self._reduce(yT, speed) - x
 
     def linearise(self, x, speed):
-        """``(R, R_x, R_speed, integration code)`` at ``(x, speed)``: one tangent scan and one
+        """``(R, R_x, R_speed, integration result)`` at ``(x, speed)``: one tangent scan and one
         forward-mode scan in the speed."""
         n = self.rotor.ndof
-        yT, Phi, code = monodromy_map(self.rotor, speed, self.unbalance, self.settings)(self.state(x, speed))
+        yT, Phi, fault = monodromy_map(self.rotor, speed, self.unbalance, self.settings)(self.state(x, speed))
         s = jnp.concatenate([jnp.ones(n), jnp.full(n, speed)])
         R_x = Phi * s[None, :] / s[:, None] - jnp.eye(2 * n)
         _, R_w = jax.jvp(lambda w: self.residual(x, w), (speed,), (jnp.ones_like(speed),))
-        return self._reduce(yT, speed) - x, R_x, R_w, code
+        return self._reduce(yT, speed) - x, R_x, R_w, fault
 
     def multipliers_at(self, x, speed, R_x):
         """The eigenvalues of ``R_x + I = S^-1 Phi S``: the monodromy's, no second scan."""
@@ -196,17 +185,17 @@ def _correct(problem, guess, d, c, scales, tol, max_iter):
     m = problem.size
 
     def lin(z):
-        R, R_x, R_w, code = problem.linearise(z[:m] * scales.x, z[m] * scales.speed)
+        R, R_x, R_w, fault = problem.linearise(z[:m] * scales.x, z[m] * scales.speed)
         F = jnp.concatenate([R / scales.x, (d @ z - c)[None]])
         J = jnp.concatenate([jnp.concatenate([R_x, (R_w * scales.speed / scales.x)[:, None]], 1), d[None]])
-        return F, J, code, R_x
+        return F, J, is_successful(fault), R_x
 
     def body(s):
         z, _, _, step, it, _, _ = s
-        F, J, code, R_x = lin(z)
+        F, J, integrated, R_x = lin(z)
         finite = jnp.all(jnp.isfinite(F)) & jnp.all(jnp.isfinite(J))
-        converged = (it > 0) & (step <= tol) & finite & (code == 0)
-        failed = ~finite | (code != 0)
+        converged = (it > 0) & (step <= tol) & finite & integrated
+        failed = ~finite | ~integrated
         dz = -jnp.linalg.solve(J, F)
         stop = converged | failed
         z = jnp.where(stop, z, z + dz)
@@ -292,24 +281,20 @@ def _root_next(r):
     """The next trial: the secant through the last two iterates if it stays inside the bracket,
     else Illinois regula falsi."""
     secant = r.cur - r.g_cur * (r.cur - r.prev) / (r.g_cur - r.g_prev)
-    inside = (secant > r.lo) & (secant < r.hi) & jnp.isfinite(secant)
-    falsi = (r.lo * r.g_hi - r.hi * r.g_lo) / (r.g_hi - r.g_lo)
-    return jnp.where(inside, secant, falsi)
+    return _bracket.safeguarded(secant, r.lo, r.hi, r.g_lo, r.g_hi)
 
 
 def _root_update(r, sigma, g):
-    same_as_lo = jnp.sign(g) == jnp.sign(r.g_lo)
-    g_lo = jnp.where(same_as_lo, g, jnp.where(r.side == 1, 0.5 * r.g_lo, r.g_lo))
-    g_hi = jnp.where(same_as_lo, jnp.where(r.side == -1, 0.5 * r.g_hi, r.g_hi), g)
-    return _Root(lo=jnp.where(same_as_lo, sigma, r.lo), hi=jnp.where(same_as_lo, r.hi, sigma),
-                 g_lo=g_lo, g_hi=g_hi, prev=r.cur, g_prev=r.g_cur, cur=sigma, g_cur=g,
-                 side=jnp.where(same_as_lo, -1, 1), it=r.it + 1)
+    lo, hi, g_lo, g_hi, side = _bracket.illinois_update(r.lo, r.hi, r.g_lo, r.g_hi, r.side, sigma, g,
+                                                        jnp.sign(g) == jnp.sign(r.g_lo))
+    return _Root(lo=lo, hi=hi, g_lo=g_lo, g_hi=g_hi, prev=r.cur, g_prev=r.g_cur, cur=sigma, g_cur=g,
+                 side=side, it=r.it + 1)
 
 
 class _Carry(eqx.Module):
     mode: Array
     done: Array
-    status: Array
+    result: RESULTS
     stop: Array  # the run ends once the pending locations are done
     h: Array
     cur: _Eval  # the last accepted point
@@ -363,14 +348,18 @@ def _record(c, e, amp, kind, converged):
 
 def _after_start(c, e, amp, p):
     c = jax.tree.map(lambda u, v: jnp.where(e.ok, u, v), _store(c, e, amp, p["scales"], p["m"]), c)
-    return eqx.tree_at(lambda k: (k.mode, k.cur, k.done, k.status), c,
-                       (jnp.where(e.ok, STEP, START), e, ~e.ok, jnp.where(e.ok, OK, START_FAILED)))
+    return eqx.tree_at(lambda k: (k.mode, k.cur, k.done, k.result), c,
+                       (jnp.where(e.ok, STEP, START), e, ~e.ok,
+                        where(e.ok, RESULTS.successful, RESULTS.start_failed)))
 
 
-def _end_status(c, e, p):
+def _end(c, e, p):
+    """``(ends, result)``: whether the run ends at the accepted point `e`, and how."""
     w = e.z[-1] * p["scales"].speed
-    return jnp.where(w >= p["hi"], OK, jnp.where(w < p["lo"] - (p["hi"] - p["lo"]), LEFT_RANGE,
-                     jnp.where(c.n + 1 >= p["max_points"], MAX_POINTS, -1)))
+    reached, left = w >= p["hi"], w < p["lo"] - (p["hi"] - p["lo"])
+    full = c.n + 1 >= p["max_points"]
+    return reached | left | full, where(reached, RESULTS.successful,
+                                        where(left, RESULTS.left_range, RESULTS.max_points))
 
 
 def _after_step(c, e, amp, p):
@@ -382,18 +371,18 @@ def _after_step(c, e, amp, p):
     accept = (e.ok & (jnp.linalg.norm(e.z - guess) <= c.h) & (turn >= jnp.cos(p["max_angle"]))
               & relative)
     changed = (jnp.sign(e.g) != jnp.sign(c.cur.g)) & accept
-    end = _end_status(c, e, p)
+    ends, end = _end(c, e, p)
     grow = jnp.where((e.iterations <= p["fast"]) & (turn >= jnp.cos(0.5 * p["max_angle"])), 2.0, 1.0)
     h = jnp.where(accept, jnp.minimum(c.h * grow, p["h_max"]), 0.5 * c.h)
     too_small = ~accept & (h < p["h_min"])
-    stop = accept & (end >= 0)
+    stop = accept & ends
     kind = jnp.argmax(changed)
     sigma_b = c.cur.t @ (e.z - c.cur.z)
     located = jnp.any(changed)
     new = eqx.tree_at(
-        lambda k: (k.mode, k.h, k.stop, k.status, k.done, k.a, k.b, k.pending, k.kind, k.root, k.segment),
+        lambda k: (k.mode, k.h, k.stop, k.result, k.done, k.a, k.b, k.pending, k.kind, k.root, k.segment),
         c, (jnp.where(located, LOCATE, STEP), h, stop,
-            jnp.where(too_small, STEP_TOO_SMALL, jnp.where(stop, end, c.status)),
+            where(too_small, RESULTS.step_too_small, where(stop, end, c.result)),
             too_small | (stop & ~located), c.cur, e, changed, kind,
             _root_start(c.cur.g[kind], e.g[kind], sigma_b), c.n - 1))
     stored = eqx.tree_at(lambda k: k.cur, _store(new, e, amp, p["scales"], p["m"]), e)
@@ -460,7 +449,7 @@ def _continue(problem, nodes, lo, hi, x_scale, h0, h_min, h_max, max_angle, max_
                   ok=jnp.asarray(False), iterations=jnp.asarray(0), R_x=jnp.zeros((m, m)))
     k = len(nodes)
     init = _Carry(
-        mode=jnp.asarray(START), done=jnp.asarray(False), status=jnp.asarray(OK), stop=jnp.asarray(False),
+        mode=jnp.asarray(START), done=jnp.asarray(False), result=RESULTS.successful, stop=jnp.asarray(False),
         h=jnp.asarray(h0, float), cur=blank, a=blank, b=blank, pending=jnp.zeros(3, bool),
         kind=jnp.asarray(0), root=_root_start(nan, nan, nan), segment=jnp.asarray(0), n=jnp.asarray(0),
         speed=jnp.full(max_points, jnp.nan), x=jnp.full((max_points, m), jnp.nan),
@@ -519,8 +508,9 @@ class ContinuationResults(eqx.Module):
     - `tangent_speed`: (max_points,) the speed component of the unit tangent
       (negative where the branch runs back between two folds).
     - `iterations`: (max_points,) corrector iterations of each point.
-    - `status`: 0 ok, 1 max_points reached first, 2 step below h_min, 3 start failed,
-      4 left the range backwards; `message()`.
+    - `result`: a `RESULTS` item: `RESULTS.successful` (the branch reached
+      ``speed_range[1]``), `RESULTS.max_points`, `RESULTS.step_too_small`,
+      `RESULTS.start_failed` or `RESULTS.left_range`; `success` and `message()` read it.
     - `bifurcations`: list of `Bifurcation`, along the branch (built after the compiled loop;
       empty under jit); `n_bifurcations`: how many were located (may exceed the buffer).
     - `evaluations`: corrector solves in all; `nodes`: the amplitude nodes.
@@ -534,7 +524,7 @@ class ContinuationResults(eqx.Module):
     stable: Array
     tangent_speed: Array
     iterations: Array
-    status: Array
+    result: RESULTS
     n_bifurcations: Array
     evaluations: Array
     bifurcations: list
@@ -546,10 +536,12 @@ class ContinuationResults(eqx.Module):
 
     @property
     def success(self):
-        return self.status == OK
+        """True where the branch reached ``speed_range[1]`` (bool array)."""
+        return is_successful(self.result)
 
     def message(self):
-        return MESSAGES[int(self.status)]
+        """What happened and what to change (str; a list for a batched result)."""
+        return messages(self.result)
 
 
 def _bifurcation_list(c, scales, m):
@@ -617,12 +609,15 @@ def continuation(rotor, unbalance, speed_range, *, method="shooting", settings=S
     - `corrector_tol`: Newton step tolerance (max norm, balanced units); `corrector_max_iter`.
     - `fast_iterations`: a corrector this fast doubles the step.
     - `locate_tol`: arclength tolerance of the bifurcation root find; `locate_max_iter`.
-    - `throw`: raise `RuntimeError` if the run did not reach ``hi`` (outside jit only).
+    - `throw`: raise `RuntimeError` if the run did not reach ``hi``, inside
+      `jax.jit` too. Under `jax.vmap` one failing lane raises for the whole
+      batch: pass ``throw=False`` there and inspect `result` per lane.
 
     **Returns:** `ContinuationResults`.
 
     **Raises:** `ValueError` for a bad `speed_range`, step sizes or `method`.
     """
+    check_speed_range(speed_range, "continuation")
     lo, hi = (jnp.asarray(v, dtype=float) for v in speed_range)
     clo, chi = concrete(lo), concrete(hi)
     if clo is not None and chi is not None and not 0 < clo < chi:
@@ -648,13 +643,12 @@ def continuation(rotor, unbalance, speed_range, *, method="shooting", settings=S
     res = ContinuationResults(
         n_points=c.n, speed=c.speed, amplitude=c.amplitude, x=c.x, multipliers=mu,
         stable=jnp.max(jnp.abs(mu), axis=1) < 1, tangent_speed=c.tangent_speed, iterations=c.iterations,
-        status=c.status, n_bifurcations=c.n_bif, evaluations=c.evaluations,
+        result=c.result, n_bifurcations=c.n_bif, evaluations=c.evaluations,
         bifurcations=_bifurcation_list(c, scales, problem.size), nodes=nodes)
-    if throw and concrete(res.status) is not None and int(res.status) != OK:
-        raise RuntimeError(f"continuation on speed_range=({float(lo)}, {float(hi)}) rad/s: {res.message()} "
-                           f"({int(res.n_points)} points, last speed "
-                           f"{float(res.speed[max(int(res.n_points) - 1, 0)]):.6g} rad/s)")
-    return res
+    return throw_if_failed(res, res.result, throw, lambda: (
+        f"continuation on speed_range=({float(lo)}, {float(hi)}) rad/s: {res.message()} "
+        f"({int(res.n_points)} points, last speed {float(res.speed[max(int(res.n_points) - 1, 0)]):.6g} "
+        "rad/s)"))
 
 
 # ---------------------------------------------------------------- differentiable bifurcation speeds
@@ -750,7 +744,9 @@ def bifurcation_speed(rotor, unbalance, bifurcation, *, method="shooting", setti
       folds only, since harmonic balance's multipliers come from a separate time integration).
     - `corrector_tol`, `corrector_max_iter`: as in `continuation`.
     - `locate_tol`: arclength tolerance of the secant (balanced units); `locate_max_iter`.
-    - `throw`: raise `RuntimeError` if the location fails (outside jit); else the speed is NaN.
+    - `throw`: raise `RuntimeError` if the location fails (`RESULTS.bifurcation_not_located`),
+      inside `jax.jit` too; with ``throw=False`` the speed is NaN there. Under `jax.vmap` one
+      failing lane raises for the whole batch: pass ``throw=False`` there.
 
     **Returns:** the bifurcation speed, rad/s (a scalar array).
     """
@@ -776,10 +772,10 @@ def bifurcation_speed(rotor, unbalance, bifurcation, *, method="shooting", setti
     z_b = jnp.concatenate([bifurcation.x / scales.x, (bifurcation.speed / scales.speed)[None]])
     e, converged = _relocate(problem, kind, z_b, bifurcation.tangent, scales, corrector_tol,
                              int(corrector_max_iter), locate_tol, int(locate_max_iter))
-    if throw and concrete(converged) is not None and not bool(converged):
-        raise RuntimeError(f"bifurcation_speed: the {bifurcation.kind} near {float(bifurcation.speed):.6g} "
-                           "rad/s was not located again: the design change is too large for one "
-                           "record, or raise locate_max_iter")
+    located = where(converged, RESULTS.successful, RESULTS.bifurcation_not_located)
+    e = throw_if_failed(e, located, throw, lambda: (
+        f"bifurcation_speed: the {bifurcation.kind} near {float(bifurcation.speed):.6g} rad/s: "
+        + messages(located)))
     x, w = e.z[:m] * scales.x, e.z[m] * scales.speed
     if kind == FOLD:
         u, _, _ = jnp.linalg.svd(e.R_x)

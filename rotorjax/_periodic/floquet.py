@@ -6,6 +6,7 @@ from jax import Array
 
 from .._analysis.modal import modal_core
 from .._compile import compiled
+from .._checks import check_hysteretic, check_num_modes
 
 STABLE, FOLD, PERIOD_DOUBLING, NEIMARK_SACKER = 0, 1, 2, 3
 KIND_NAMES = {STABLE: "stable", FOLD: "fold (+1)", PERIOD_DOUBLING: "period doubling (-1)",
@@ -57,11 +58,16 @@ def whirl_frequency(mu, period, speed, modal_evalues):
 
 
 def floquet(periodic, rotor, num_modes=None, hysteretic="rotating_frame") -> FloquetResults:
-    """Classify the stability of `periodic` (a `PeriodicResponse` of `rotor`).
+    """Classify the stability of `periodic` (a `PeriodicResults` of `rotor`).
 
     `num_modes`: linear modes searched for the frequency branch (default all);
-    `hysteretic`: their policy, as in `modal`. Compiled once per structure.
+    `hysteretic`: their policy, as in `modal` (default ``"rotating_frame"``, the package's
+    policy, `rotorjax._analysis.modal`; it only picks the frequency branch of the critical
+    multiplier, which an ``O(eta_h)`` shift cannot change). Compiled once per structure.
     """
+    if num_modes is not None:
+        check_num_modes(num_modes, rotor, "floquet")
+    check_hysteretic(hysteretic, "floquet")
     return _floquet_jit(periodic, rotor, num_modes, hysteretic)
 
 

@@ -72,30 +72,15 @@ import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
-from .._checks import concrete
+from .._checks import check_speed, concrete
 from .._compile import compiled
 from .._dofs import translation_dofs
 from .._implicit import implicit_root
 from .._integrate.newmark import linear_model, nonlinear_nodes
+from .._results import RESULTS, is_successful, messages, throw_if_failed, where
 from .branch import AbstractBranchProblem
 from .shooting import ShootingSettings, monodromy_map, sorted_multipliers
 
-HB_OK, HB_NOT_CONVERGED, HB_ECCENTRICITY, HB_NON_FINITE, HB_STABILITY_FAILED = range(5)
-MESSAGES = {
-    HB_OK: "converged",
-    HB_NOT_CONVERGED: "harmonic balance Newton did not converge within max_iter: raise max_iter, "
-                      "loosen tol, or start closer (x0, e.g. the solution at a nearby speed)",
-    HB_ECCENTRICITY: "the converged orbit has a nonlinear element at or beyond its limit "
-                     "(seal eccentricity >= 1) somewhere on the period: the response is not "
-                     "physical; reduce the unbalance or change the speed",
-    HB_NON_FINITE: "harmonic balance produced non-finite values (the Newton iterates left the "
-                   "domain of a force law, e.g. a seal eccentricity >= 1): start closer (x0) or "
-                   "reduce the unbalance",
-    HB_STABILITY_FAILED: "the orbit converged but the PDIM integration over one period for its "
-                         "Floquet multipliers failed (seal rub, seal Newton failure or non-finite "
-                         "state): the multipliers are NaN; check the orbit, or raise "
-                         "steps_per_period",
-}
 # Newton iterations that refine the sampled maximum of |q(t)| of `amplitude` (each doubles the
 # correct digits; the grid maximum of AMPLITUDE_SAMPLES_PER_HARMONIC (H + 1) samples is within
 # ~(pi / 32)^2 of the peak in phase^2, so three are plenty).
@@ -275,14 +260,15 @@ class HarmonicBalanceProblem(AbstractBranchProblem):
         return self.state_of(self.coefficients(self.operators(speed), x), speed)
 
     def monodromy(self, y0, speed):
-        """``(Phi, code)``: the PDIM monodromy over one period from state `y0` and its status."""
+        """``(Phi, result)``: the PDIM monodromy over one period from state `y0` and the
+        integration's `RESULTS` item."""
         settings = ShootingSettings(steps_per_period=self.steps_per_period)
-        _, Phi, code = monodromy_map(self.rotor, speed, self.unbalance, settings)(y0)
-        return Phi, code
+        _, Phi, fault = monodromy_map(self.rotor, speed, self.unbalance, settings)(y0)
+        return Phi, fault
 
     def multipliers(self, x, speed):
-        Phi, code = self.monodromy(self.state(x, speed), speed)
-        return jnp.where(code == 0, sorted_multipliers(Phi), jnp.nan)
+        Phi, fault = self.monodromy(self.state(x, speed), speed)
+        return jnp.where(is_successful(fault), sorted_multipliers(Phi), jnp.nan)
 
     def amplitude(self, x, speed, node):
         return peak_radius(self.coefficients(self.operators(speed), x), node)
@@ -334,13 +320,16 @@ class HarmonicBalanceResults(eqx.Module):
       it as `x0` at a nearby speed).
     - `x0`: (2 ndof,) state ``(q, q')`` at t = 0 (m, m/s; differentiable).
     - `multipliers`: (2 ndof,) complex Floquet multipliers of the reconstructed
-      orbit, by decreasing modulus (NaN where `status` is 4 or ``stability=False``).
+      orbit, by decreasing modulus (NaN where `result` is
+      `RESULTS.stability_failed` or ``stability=False``).
     - `stable`: bool, ``max |mu| < 1``.
     - `residual`: the largest scaled residual at the solution; `iterations`:
       Newton steps taken; `max_eccentricity`: the largest fault measure of the
       nonlinear elements over the sampled period.
-    - `status`: 0 ok, 1 Newton not converged, 2 eccentricity >= 1 on the orbit,
-      3 non-finite, 4 monodromy integration failed; `message()` says what to do.
+    - `result`: a `RESULTS` item: `RESULTS.successful`, `RESULTS.hb_not_converged`,
+      `RESULTS.eccentricity_exceeded` (on the orbit), `RESULTS.hb_nonfinite` or
+      `RESULTS.stability_failed` (the monodromy integration); `success` reads it and
+      `message()` says what to change.
     """
 
     speed: Array
@@ -352,15 +341,22 @@ class HarmonicBalanceResults(eqx.Module):
     residual: Array
     iterations: Array
     max_eccentricity: Array
-    status: Array
+    result: RESULTS
     harmonics: int = eqx.field(static=True)
 
     @property
     def period(self):
         return 2 * jnp.pi / self.speed
 
+    @property
+    def success(self):
+        """True where the orbit converged (and, with ``stability=True``, its multipliers were
+        computed) (bool array)."""
+        return is_successful(self.result)
+
     def message(self):
-        return MESSAGES[int(self.status)]
+        """What happened and what to change (str; a list for a batched result)."""
+        return messages(self.result)
 
     def orbit(self, node, n_points=256):
         """``(t, x, y)``, each (n_points,): one period of the whirl of `node`, s and m."""
@@ -400,7 +396,7 @@ def newton(f, x0, tol, max_iter):
 
 @compiled
 def _solve(problem, speed, x0, tol, max_iter, stability):
-    """Newton, status, multipliers and the orbit on gradient-stopped values (one compiled
+    """Newton, result, multipliers and the orbit on gradient-stopped values (one compiled
     program; the orbit without derivatives)."""
     ops = problem.operators(speed)
     x0 = problem.initial(speed) if x0 is None else x0
@@ -408,17 +404,18 @@ def _solve(problem, speed, x0, tol, max_iter, stability):
     _, ecc = problem.nonlinear_harmonics(ops, problem.unpack(x))
     ecc = jnp.max(ecc)
     finite = jnp.all(jnp.isfinite(x)) & jnp.isfinite(res)
-    status = jnp.where(~finite, HB_NON_FINITE, jnp.where(
-        res > tol, HB_NOT_CONVERGED, jnp.where(ecc >= 1, HB_ECCENTRICITY, HB_OK)))
+    result = where(~finite, RESULTS.hb_nonfinite, where(
+        res > tol, RESULTS.hb_not_converged,
+        where(ecc >= 1, RESULTS.eccentricity_exceeded, RESULTS.successful)))
     Q = problem.coefficients(ops, x)
     y0 = problem.state_of(Q, speed)
     if stability:
-        Phi, code = problem.monodromy(y0, speed)
-        mu = jnp.where(code == 0, sorted_multipliers(Phi), jnp.nan)
-        status = jnp.where((status == HB_OK) & (code != 0), HB_STABILITY_FAILED, status)
+        Phi, fault = problem.monodromy(y0, speed)
+        mu = jnp.where(is_successful(fault), sorted_multipliers(Phi), jnp.nan)
+        result = where(is_successful(result) & ~is_successful(fault), RESULTS.stability_failed, result)
     else:
         mu = jnp.full(2 * problem.rotor.ndof, jnp.nan, complex)
-    return x, J, res, it, ecc, status, mu, Q, y0
+    return x, J, res, it, ecc, result, mu, Q, y0
 
 
 def _traced(tree):
@@ -466,18 +463,18 @@ def harmonic_balance(rotor, speed, unbalance, *, harmonics=5, n_time=None, x0=No
       Floquet multipliers (int >= 1).
     - `stability`: compute the multipliers (the one-period monodromy
       integration dominates the cost; False leaves them NaN).
-    - `throw`: raise `RuntimeError` unless `status` is 0 (outside jit/vmap only).
+    - `throw`: raise `RuntimeError` unless `result` is `RESULTS.successful`,
+      inside `jax.jit` too. Under `jax.vmap` one failing lane raises for the
+      whole batch: pass ``throw=False`` there and inspect `result` per lane.
 
     **Returns:** `HarmonicBalanceResults`.
 
     **Raises:** `ValueError` for ``speed <= 0``, ``harmonics < 1``, ``n_time < 2H + 1``,
     ``tol <= 0``, ``max_iter < 0``, a bad `steps_per_period`, an `x0` of the wrong
     shape or a rotor without nonlinear elements; `RuntimeError` (``throw=True``)
-    when the status is not 0.
+    when the result is not successful.
     """
-    w = concrete(speed)
-    if w is not None and not w > 0:
-        raise ValueError(f"harmonic_balance: speed={float(w)} is invalid: the spin must be > 0 rad/s")
+    check_speed(speed, "harmonic_balance", positive=True)
     t = concrete(tol)
     if t is not None and not (t.shape == () and float(t) > 0):
         raise ValueError(f"harmonic_balance: tol={tol!r} is invalid: pass a residual tolerance > 0")
@@ -490,7 +487,7 @@ def harmonic_balance(rotor, speed, unbalance, *, harmonics=5, n_time=None, x0=No
                          "HarmonicBalanceProblem.pack)")
     speed = jnp.asarray(speed, dtype=float)
     stopped = jax.lax.stop_gradient((problem, speed))
-    x, J, res, it, ecc, status, mu, Q, y0 = _solve(
+    x, J, res, it, ecc, result, mu, Q, y0 = _solve(
         *stopped, None if x0 is None else jax.lax.stop_gradient(jnp.asarray(x0, dtype=float)),
         jnp.asarray(tol, dtype=float), jnp.asarray(max_iter), bool(stability))
     if _traced((problem, speed)):
@@ -499,9 +496,7 @@ def harmonic_balance(rotor, speed, unbalance, *, harmonics=5, n_time=None, x0=No
         x, Q, y0 = _finish(problem, speed, x, J)
     out = HarmonicBalanceResults(speed=speed, coefficients=Q, unknowns=x, x0=y0, multipliers=mu,
                                  stable=jnp.max(jnp.abs(mu)) < 1, residual=res, iterations=it,
-                                 max_eccentricity=ecc, status=status, harmonics=harmonics)
-    if throw and concrete(status) is not None and int(status) != HB_OK:
-        raise RuntimeError(f"harmonic_balance at speed={float(speed)} rad/s: {out.message()} "
-                           f"(scaled residual {float(res):.3g} after {int(it)} Newton steps, "
-                           f"max eccentricity {float(ecc):.3g})")
-    return out
+                                 max_eccentricity=ecc, result=result, harmonics=harmonics)
+    return throw_if_failed(out, result, throw, lambda: (
+        f"harmonic_balance at speed={float(speed)} rad/s: {out.message()} (scaled residual "
+        f"{float(res):.3g} after {int(it)} Newton steps, max eccentricity {float(ecc):.3g})"))

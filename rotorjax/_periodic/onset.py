@@ -5,35 +5,28 @@ import jax
 import jax.numpy as jnp
 from jax import Array
 
+from .. import _bracket
 from .._analysis.eigen import eigvals_differentiable
 from .._analysis.modal import state_matrix
 from .._assembly import assemble
-from .._checks import concrete
+from .._checks import check_speed_range, concrete
 from .._compile import compiled
 from .._implicit import implicit_scalar_root
+from .._results import RESULTS, is_successful, messages, throw_if_failed, where
 from .floquet import whirl_frequency
-from .shooting import (SHOOTING_OK, ShootingSettings, differentiable_orbit, linear_guess, monodromy_map,
-                       shoot_orbit)
-
-ONSET_OK, NOT_BRACKETED, UNSTABLE_AT_START, SHOOTING_FAILED, ROOT_NOT_CONVERGED = range(5)
-MESSAGES = {
-    ONSET_OK: "success",
-    NOT_BRACKETED: "no onset in speed_range: the largest Floquet multiplier stays inside the unit "
-                   "circle; widen speed_range (raise its upper end)",
-    UNSTABLE_AT_START: "already unstable at the lower end of speed_range: lower its start",
-    SHOOTING_FAILED: "shooting failed at a bracketing speed (see periodic_response there)",
-    ROOT_NOT_CONVERGED: "the root find on max|mu| = 1 did not converge within max_iter",
-}
+from .shooting import ShootingSettings, differentiable_orbit, linear_guess, monodromy_map, shoot_orbit
 
 
 class OnsetResults(eqx.Module):
     """Onset speed of instability ``w_s``: the lowest speed where ``max|mu| = 1``.
 
-    - `speed`: ``w_s``, rad/s (``inf`` when not bracketed; see `status`).
+    - `speed`: ``w_s``, rad/s (``inf`` when not bracketed, the lower end when
+      unstable there; see `result`).
     - `whirl_frequency`: the whirl frequency of the critical multiplier, rad/s.
     - `critical_multiplier`: that multiplier at ``w_s`` (complex, modulus 1).
-    - `status`: 0 success; 1 not bracketed; 2 unstable at the lower end;
-      3 shooting failed while bracketing; 4 root find not converged.
+    - `result`: a `RESULTS` item: `RESULTS.successful`, `RESULTS.not_bracketed`,
+      `RESULTS.unstable_at_start`, `RESULTS.shooting_failed` (while bracketing) or
+      `RESULTS.root_not_converged`; `success` and `message()` read it.
     - `bracket`: (2,) the bracketing speeds, rad/s.
     - `iterations`: root-finding steps after the bracket was found.
     - `grid_speeds`, `grid_modulus`: the bracketing grid and ``max|mu|`` on it
@@ -43,7 +36,7 @@ class OnsetResults(eqx.Module):
     speed: Array
     whirl_frequency: Array
     critical_multiplier: Array
-    status: Array
+    result: RESULTS
     bracket: Array
     iterations: Array
     grid_speeds: Array
@@ -51,10 +44,12 @@ class OnsetResults(eqx.Module):
 
     @property
     def success(self):
-        return self.status == ONSET_OK
+        """True where the onset speed was found (bool array)."""
+        return is_successful(self.result)
 
     def message(self):
-        return MESSAGES[int(self.status)]
+        """What happened and what to change (str; a list for a batched result)."""
+        return messages(self.result)
 
 
 def _modulus(rotor, speed, unbalance, settings, y, Phi0):
@@ -74,12 +69,13 @@ def _modulus(rotor, speed, unbalance, settings, y, Phi0):
 
 
 def _evaluate(rotor, speed, unbalance, settings, x0):
-    """``(max|mu| - 1, mu, status, orbit y, monodromy)`` at `speed` on stopped values: shooting
-    already returns the monodromy at the orbit, so this is one shooting solve and one eigen-solve."""
-    y, Phi, status, _, _ = shoot_orbit(rotor, speed, unbalance, settings, x0)
+    """``(max|mu| - 1, mu, shooting result, orbit y, monodromy)`` at `speed` on stopped values:
+    shooting already returns the monodromy at the orbit, so this is one shooting solve and one
+    eigen-solve."""
+    y, Phi, result, _, _ = shoot_orbit(rotor, speed, unbalance, settings, x0)
     mu = jnp.linalg.eigvals(Phi)
     k = jnp.argmax(jnp.abs(mu))
-    return jnp.abs(mu[k]) - 1.0, mu[k], status, y, Phi
+    return jnp.abs(mu[k]) - 1.0, mu[k], result, y, Phi
 
 
 class _Search(eqx.Module):
@@ -99,7 +95,7 @@ class _Search(eqx.Module):
     mu: Array
     y: Array  # (2 ndof,) the orbit at `w`
     Phi: Array  # (2 ndof, 2 ndof) its monodromy
-    status: Array  # ONSET_OK while running; the failure otherwise
+    result: RESULTS  # successful while running; the failure otherwise
     bracketed: Array
     done: Array
 
@@ -107,17 +103,15 @@ class _Search(eqx.Module):
 def _next_speed(c, grid, n_bracket):
     """The grid while bracketing; then secant steps in the bracket, Illinois regula falsi when one
     would leave it."""
-    newton = c.w - c.g / c.dg
-    inside = (newton > c.a) & (newton < c.b) & jnp.isfinite(newton)
-    falsi = (c.a * c.gb - c.b * c.ga) / (c.gb - c.ga)
-    root_step = jnp.where(inside, newton, falsi)
+    root_step = _bracket.safeguarded(c.w - c.g / c.dg, c.a, c.b, c.ga, c.gb)
     return jnp.where(c.bracketed, root_step, grid[jnp.minimum(c.k, n_bracket - 1)])
 
 
-def _update(c, w, g, mu, st, y, Phi, grid, n_bracket, tol, max_iter):
-    """Record one evaluation ``(g, dg)`` at `w` and decide what comes next."""
+def _update(c, w, g, mu, shot, y, Phi, grid, n_bracket, tol, max_iter):
+    """Record one evaluation ``(g, dg)`` at `w` (`shot`: its shooting result) and decide what
+    comes next."""
     grid_phase = ~c.bracketed  # the grid is evaluated in order until its first sign change
-    failed = st != SHOOTING_OK
+    failed = ~is_successful(shot)
     # Bracketing: the first grid interval where g turns non-negative.
     g_grid = jnp.where(grid_phase, c.g_grid.at[jnp.minimum(c.k, n_bracket - 1)].set(g), c.g_grid)
     crossed = grid_phase & (c.k > 0) & (c.g < 0) & (g >= 0)
@@ -125,11 +119,7 @@ def _update(c, w, g, mu, st, y, Phi, grid, n_bracket, tol, max_iter):
     not_bracketed = grid_phase & (c.k == n_bracket - 1) & (g < 0)
     # Root finding: keep the sign change, Illinois halving of a stale end.
     dg = (g - c.g) / (w - c.w)  # secant slope through the previous iterate (or bracket end)
-    neg = g < 0
-    ga = jnp.where(neg, g, jnp.where(c.side == 1, 0.5 * c.ga, c.ga))
-    gb = jnp.where(neg, jnp.where(c.side == -1, 0.5 * c.gb, c.gb), g)
-    a, b = jnp.where(neg, w, c.a), jnp.where(neg, c.b, w)
-    side = jnp.where(neg, -1, 1)
+    a, b, ga, gb, side = _bracket.illinois_update(c.a, c.b, c.ga, c.gb, c.side, w, g, g < 0)
     # When the grid brackets the crossing, start from the end with the smaller |g|.
     start_b = jnp.abs(g) <= jnp.abs(c.g)
     a = jnp.where(crossed, c.w, jnp.where(grid_phase, c.a, a))
@@ -145,13 +135,13 @@ def _update(c, w, g, mu, st, y, Phi, grid, n_bracket, tol, max_iter):
     converged = ~grid_phase & ((jnp.abs(g / dg) <= tol * w) | ((b - a) <= tol * w))
     root_steps = c.root_steps + jnp.where(grid_phase, 0, 1)
     out_of_steps = ~grid_phase & (root_steps >= max_iter) & ~converged
-    status = jnp.where(failed, SHOOTING_FAILED,
-             jnp.where(unstable_start, UNSTABLE_AT_START,
-             jnp.where(not_bracketed, NOT_BRACKETED,
-             jnp.where(out_of_steps, ROOT_NOT_CONVERGED, ONSET_OK))))
+    # unstable_start and not_bracketed end the grid phase, out_of_steps the root phase; a failed
+    # shooting ends either.
+    result = _bracket.crossing_result(unstable_start, ~not_bracketed, RESULTS.not_bracketed)
+    result = where(failed, RESULTS.shooting_failed, where(out_of_steps, RESULTS.root_not_converged, result))
     done = failed | unstable_start | not_bracketed | converged | out_of_steps
     return _Search(k=c.k + 1, root_steps=root_steps, g_grid=g_grid, a=a, b=b, ga=ga, gb=gb, w=it_w,
-                   g=it_g, dg=it_dg, side=side, mu=it_mu, y=it_y, Phi=it_Phi, status=status,
+                   g=it_g, dg=it_dg, side=side, mu=it_mu, y=it_y, Phi=it_Phi, result=result,
                    bracketed=c.bracketed | crossed, done=done)
 
 
@@ -169,15 +159,15 @@ def _search(rotor, unbalance, grid, settings, tol, max_iter):
     init = _Search(k=jnp.asarray(0), root_steps=jnp.asarray(0), g_grid=jnp.full(n_bracket, jnp.nan),
                    a=grid[0], b=grid[-1], ga=nan, gb=nan, w=grid[0], g=nan, dg=nan, side=jnp.asarray(0),
                    mu=jnp.asarray(jnp.nan + 0j),
-                   y=jnp.zeros(m), Phi=jnp.zeros((m, m)), status=jnp.asarray(ONSET_OK),
+                   y=jnp.zeros(m), Phi=jnp.zeros((m, m)), result=RESULTS.successful,
                    bracketed=jnp.asarray(False), done=jnp.asarray(False))
 
     def body(c):
         w = _next_speed(c, grid, n_bracket)
         # Root steps start shooting from the last orbit (a nearby speed); the grid from the linear response.
         x0 = jnp.where(c.bracketed, c.y, linear_guess(rotor, w, unbalance))
-        g, mu, st, y, Phi = _evaluate(rotor, w, unbalance, settings, x0)
-        return _update(c, w, g, mu, st, y, Phi, grid, n_bracket, tol, max_iter)
+        g, mu, shot, y, Phi = _evaluate(rotor, w, unbalance, settings, x0)
+        return _update(c, w, g, mu, shot, y, Phi, grid, n_bracket, tol, max_iter)
 
     return jax.lax.while_loop(lambda c: ~c.done, body, init)
 
@@ -197,8 +187,9 @@ def _onset_search(rotor, unbalance, lo, hi, n_bracket, settings, tol, max_iter):
     sm = assemble(rotor, c.w)
     lam = jnp.linalg.eigvals(state_matrix(sm.M, sm.damping(), sm.stiffness(0.0)))
     freq, _ = whirl_frequency(c.mu, 2 * jnp.pi / c.w, c.w, lam)
-    speed = jnp.where(c.status == ONSET_OK, c.w, jnp.where(c.status == UNSTABLE_AT_START, lo, jnp.inf))
-    res = OnsetResults(speed=speed, whirl_frequency=freq, critical_multiplier=c.mu, status=c.status,
+    speed = jnp.where(is_successful(c.result), c.w,
+                      jnp.where(c.result == RESULTS.unstable_at_start, lo, jnp.inf))
+    res = OnsetResults(speed=speed, whirl_frequency=freq, critical_multiplier=c.mu, result=c.result,
                        bracket=jnp.stack([c.a, c.b]), iterations=c.root_steps,
                        grid_speeds=grid, grid_modulus=c.g_grid + 1.0)
     return res, c.y, c.Phi
@@ -212,7 +203,7 @@ def _onset(rotor, unbalance, lo, hi, n_bracket, settings, tol, max_iter):
     stopped = jax.lax.stop_gradient((rotor, unbalance, lo, hi))
     res, y, Phi = _onset_search(*stopped, n_bracket, settings, tol, max_iter)
     w = implicit_scalar_root(_onset_residual, res.speed, None, (rotor, unbalance, settings, y, Phi))
-    return eqx.tree_at(lambda r: r.speed, res, jnp.where(res.status == ONSET_OK, w, res.speed))
+    return eqx.tree_at(lambda r: r.speed, res, jnp.where(is_successful(res.result), w, res.speed))
 
 
 def onset_speed(rotor, unbalance, speed_range, *, n_bracket=6, settings=ShootingSettings(),
@@ -242,21 +233,22 @@ def onset_speed(rotor, unbalance, speed_range, *, n_bracket=6, settings=Shooting
     - `n_bracket`: bracketing grid size (static; >= 2).
     - `settings`: `ShootingSettings`.
     - `tol`: relative tolerance on ``w_s``; `max_iter`: root-find iterations.
-    - `throw`: raise `RuntimeError` on failure (outside jit/vmap only).
+    - `throw`: raise `RuntimeError` on failure, inside `jax.jit` too. Under
+      `jax.vmap` one failing lane raises for the whole batch: pass
+      ``throw=False`` there (as for a sweep) and inspect `result` per lane.
 
     **Returns:** `OnsetResults`.
     """
     if n_bracket < 2:
         raise ValueError(f"onset_speed: n_bracket={n_bracket} is invalid: use at least 2 speeds")
+    check_speed_range(speed_range, "onset_speed")
     lo, hi = (jnp.asarray(v, dtype=float) for v in speed_range)
     clo, chi = concrete(lo), concrete(hi)
     if clo is not None and chi is not None and not 0 < clo < chi:
         raise ValueError(f"onset_speed: speed_range=({float(clo)}, {float(chi)}) is invalid: "
                          "need 0 < lo < hi (rad/s)")
     res = _onset(rotor, tuple(unbalance), lo, hi, n_bracket, settings, tol, max_iter)
-    if throw and concrete(res.status) is not None and int(res.status) != ONSET_OK:
-        raise RuntimeError(f"onset_speed on speed_range=({float(lo)}, {float(hi)}) rad/s: "
-                           f"{res.message()} (grid max|mu|: "
-                           f"{[round(float(v), 6) for v in res.grid_modulus]})")
-    return res
+    return throw_if_failed(res, res.result, throw, lambda: (
+        f"onset_speed on speed_range=({float(lo)}, {float(hi)}) rad/s: {res.message()} (grid "
+        f"max|mu|: {[round(float(v), 6) for v in res.grid_modulus]})"))
 

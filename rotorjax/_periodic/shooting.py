@@ -27,22 +27,14 @@ from jax import Array
 
 from .._compile import compiled
 from .._analysis.unbalance import unbalance_response_core
-from .._checks import concrete
+from .._checks import check_speed
 from .._implicit import implicit_root
 from .._integrate.newmark import NewmarkState, initial_state
 from .._integrate.pdim import pdim_step_tangent
 from .._integrate.time_response import (_initial_record, _unpack, advance_guarded, integrate_period,
                                         integration_system)
+from .._results import RESULTS, is_successful, messages, throw_if_failed, where
 from .._tolerances import NEWTON_MAX_ITER, NEWTON_RTOL
-
-SHOOTING_OK, SHOOTING_NOT_CONVERGED, INTEGRATION_FAILED = 0, 1, 2
-MESSAGES = {
-    SHOOTING_OK: "converged",
-    SHOOTING_NOT_CONVERGED: "shooting Newton did not converge within max_iter: raise max_iter, "
-                            "loosen tol, or start closer (x0)",
-    INTEGRATION_FAILED: "the time integration over one period failed (seal rub, seal Newton "
-                        "failure or non-finite state): see TimeResponse for details",
-}
 
 
 class ShootingSettings(eqx.Module):
@@ -65,7 +57,7 @@ class ShootingSettings(eqx.Module):
     newton_max_iter: int = eqx.field(static=True, default=NEWTON_MAX_ITER)
 
 
-class PeriodicResponse(eqx.Module):
+class PeriodicResults(eqx.Module):
     """A synchronous periodic orbit and its Floquet multipliers.
 
     - `speed`: rad/s; `period`: s.
@@ -73,7 +65,9 @@ class PeriodicResponse(eqx.Module):
       in the model and the speed, by the implicit function theorem).
     - `monodromy`: (2 ndof, 2 ndof) ``dy(T)/dy(0)`` (no derivatives).
     - `multipliers`: (2 ndof,) complex Floquet multipliers, by decreasing modulus.
-    - `converged`: bool; `status`: 0 ok, 1 shooting not converged, 2 integration failed.
+    - `converged`: bool; `result`: a `RESULTS` item: `RESULTS.successful`,
+      `RESULTS.shooting_not_converged` or `RESULTS.integration_failed`;
+      `success` and `message()` read it.
     - `residual`: scaled residual at `x0`; `iterations`: shooting iterations.
     """
 
@@ -83,12 +77,18 @@ class PeriodicResponse(eqx.Module):
     monodromy: Array
     multipliers: Array
     converged: Array
-    status: Array
+    result: RESULTS
     residual: Array
     iterations: Array
 
+    @property
+    def success(self):
+        """True where the orbit converged (bool array)."""
+        return is_successful(self.result)
+
     def message(self):
-        return MESSAGES[int(self.status)]
+        """What happened and what to change (str; a list for a batched result)."""
+        return messages(self.result)
 
 
 def _system(rotor, speed, unbalance, settings):
@@ -98,20 +98,21 @@ def _system(rotor, speed, unbalance, settings):
 
 
 def period_map(rotor, speed, unbalance, settings):
-    """The map ``y0 -> (y(T), integration status code)`` at `speed` (rad/s)."""
+    """The map ``y0 -> (y(T), integration result)`` at `speed` (rad/s): the result is a
+    `RESULTS` item (`IntegrationFault.result`)."""
     n = rotor.ndof
     system = _system(rotor, speed, unbalance, settings)
 
     def P(y):
         s0 = initial_state(system.model, y[:n], y[n:], 0.0)
         sT, st = integrate_period(system, s0, 0.0, settings.steps_per_period)
-        return jnp.concatenate([sT.q, sT.qdot]), st.code
+        return jnp.concatenate([sT.q, sT.qdot]), st.result
 
     return P
 
 
 def monodromy_map(rotor, speed, unbalance, settings):
-    """The map ``y0 -> (y(T), Phi = dy(T)/dy0, integration status code)`` at `speed`.
+    """The map ``y0 -> (y(T), Phi = dy(T)/dy0, integration result)`` at `speed`.
 
     One `lax.scan` carries the state and its (ndof, 2 ndof) derivatives (see
     `pdim.pdim_step_tangent`); faults are recorded and both are frozen after
@@ -138,7 +139,7 @@ def monodromy_map(rotor, speed, unbalance, settings):
             lambda c, k: (advance_guarded(step, system, 0.0, c, k), None), carry,
             jnp.arange(settings.steps_per_period))
         Phi = jnp.concatenate([XT.q, XT.qdot])
-        return jnp.concatenate([sT.q, sT.qdot]), Phi, _unpack(system.model, ints, floats).code
+        return jnp.concatenate([sT.q, sT.qdot]), Phi, _unpack(system.model, ints, floats).result
 
     return F
 
@@ -149,7 +150,7 @@ def _scaled_residual(y, r, n):
 
 
 def shoot(F, y0, n, tol, max_iter):
-    """Newton on ``P(y) - y = 0`` from `y0`: ``(y, Phi, code, residual, iterations)``.
+    """Newton on ``P(y) - y = 0`` from `y0`: ``(y, Phi, integration result, residual, iterations)``.
 
     `F` is a `monodromy_map`; ``Phi`` is the monodromy at the returned ``y``.
     The first pass of the loop evaluates ``F(y0)`` without a step, so the
@@ -159,18 +160,18 @@ def shoot(F, y0, n, tol, max_iter):
     eye = jnp.eye(m)
 
     def body(c):
-        y, yT, J, code, res, it = c
+        y, yT, J, fault, res, it = c
         y = jnp.where(it == 0, y, y - jnp.linalg.solve(J - eye, yT - y))
-        yT, J, code = F(y)
-        return y, yT, J, code, _scaled_residual(y, yT - y, n), it + 1
+        yT, J, fault = F(y)
+        return y, yT, J, fault, _scaled_residual(y, yT - y, n), it + 1
 
     def cond(c):
-        _, _, _, code, res, it = c
-        return (it == 0) | ((it <= max_iter) & (res > tol) & (code == 0))
+        _, _, _, fault, res, it = c
+        return (it == 0) | ((it <= max_iter) & (res > tol) & is_successful(fault))
 
-    init = (y0, y0, jnp.zeros((m, m)), jnp.asarray(0), jnp.asarray(jnp.inf), jnp.asarray(0))
-    y, yT, J, code, res, it = jax.lax.while_loop(cond, body, init)
-    return y, J, code, res, it - 1
+    init = (y0, y0, jnp.zeros((m, m)), RESULTS.successful, jnp.asarray(jnp.inf), jnp.asarray(0))
+    y, yT, J, fault, res, it = jax.lax.while_loop(cond, body, init)
+    return y, J, fault, res, it - 1
 
 
 def linear_guess(rotor, speed, unbalance):
@@ -180,16 +181,16 @@ def linear_guess(rotor, speed, unbalance):
 
 
 def shoot_orbit(rotor, speed, unbalance, settings, x0=None):
-    """Shooting on gradient-stopped values: ``(y, Phi, status, residual, iterations)``,
+    """Shooting on gradient-stopped values: ``(y, Phi, result, residual, iterations)``,
     from `x0` or, by default, the linear unbalance response."""
     n = rotor.ndof
     r0, w0 = jax.lax.stop_gradient((rotor, speed))
     y0 = linear_guess(r0, w0, unbalance) if x0 is None else jax.lax.stop_gradient(x0)
-    y, Phi, code, res, it = shoot(monodromy_map(r0, w0, unbalance, settings), y0, n,
-                                  settings.tol, settings.max_iter)
-    status = jnp.where(code != 0, INTEGRATION_FAILED,
-                       jnp.where(res <= settings.tol, SHOOTING_OK, SHOOTING_NOT_CONVERGED))
-    return y, Phi, status, res, it
+    y, Phi, fault, res, it = shoot(monodromy_map(r0, w0, unbalance, settings), y0, n,
+                                   settings.tol, settings.max_iter)
+    result = where(~is_successful(fault), RESULTS.integration_failed,
+                   where(res <= settings.tol, RESULTS.successful, RESULTS.shooting_not_converged))
+    return y, Phi, result, res, it
 
 
 def _orbit_residual(y, params):
@@ -209,11 +210,11 @@ def solve_orbit(rotor, speed, unbalance, settings, x0=None):
     """`shoot_orbit`, then `differentiable_orbit`: the orbit with exact first
     derivatives in `rotor` and `speed`.
 
-    **Returns:** ``(y, Phi, status, residual, iterations)`` with ``Phi`` the
+    **Returns:** ``(y, Phi, result, residual, iterations)`` with ``Phi`` the
     (stopped) monodromy at ``y``.
     """
-    y, Phi, status, res, it = shoot_orbit(rotor, speed, unbalance, settings, x0)
-    return differentiable_orbit(rotor, speed, unbalance, settings, y, Phi), Phi, status, res, it
+    y, Phi, result, res, it = shoot_orbit(rotor, speed, unbalance, settings, x0)
+    return differentiable_orbit(rotor, speed, unbalance, settings, y, Phi), Phi, result, res, it
 
 
 def sorted_multipliers(Phi):
@@ -223,10 +224,10 @@ def sorted_multipliers(Phi):
 
 @compiled
 def _periodic(rotor, speed, unbalance, settings, x0):
-    y, Phi, status, res, it = shoot_orbit(rotor, speed, unbalance, settings, x0)
-    return PeriodicResponse(speed=speed, period=2 * jnp.pi / speed, x0=y, monodromy=Phi,
-                            multipliers=sorted_multipliers(Phi), converged=status == SHOOTING_OK,
-                            status=status, residual=res, iterations=it)
+    y, Phi, result, res, it = shoot_orbit(rotor, speed, unbalance, settings, x0)
+    return PeriodicResults(speed=speed, period=2 * jnp.pi / speed, x0=y, monodromy=Phi,
+                           multipliers=sorted_multipliers(Phi), converged=is_successful(result),
+                           result=result, residual=res, iterations=it)
 
 
 def _orbit(rotor, speed, unbalance, settings, x0):
@@ -238,7 +239,7 @@ def _orbit(rotor, speed, unbalance, settings, x0):
 
 
 def periodic_response(rotor, speed, unbalance, *, settings=ShootingSettings(), x0=None,
-                      throw=True) -> PeriodicResponse:
+                      throw=True) -> PeriodicResults:
     """The synchronous periodic response at `speed` (rad/s) by shooting.
 
     **Arguments:**
@@ -248,20 +249,17 @@ def periodic_response(rotor, speed, unbalance, *, settings=ShootingSettings(), x
     - `unbalance`: sequence of `Unbalance`.
     - `settings`: `ShootingSettings` (steps per period, tolerances).
     - `x0`: optional (2 ndof,) initial guess; default the linear unbalance response.
-    - `throw`: raise `RuntimeError` if shooting fails (outside jit/vmap only;
-      under vmap pass ``throw=False`` and read `status`).
+    - `throw`: raise `RuntimeError` if shooting fails, inside `jax.jit` too.
+      Under `jax.vmap` one failing lane raises for the whole batch: pass
+      ``throw=False`` there and inspect `result` per lane.
 
-    **Returns:** `PeriodicResponse` (orbit start, monodromy, multipliers, status).
+    **Returns:** `PeriodicResults` (orbit start, monodromy, multipliers, result).
     """
-    w = concrete(speed)
-    if w is not None and not w > 0:
-        raise ValueError(f"periodic_response: speed={float(w)} is invalid: the spin must be > 0 rad/s")
+    check_speed(speed, "periodic_response", positive=True)
     res = _orbit(rotor, jnp.asarray(speed, dtype=float), tuple(unbalance), settings, x0)
-    if throw and concrete(res.status) is not None and int(res.status) != SHOOTING_OK:
-        raise RuntimeError(f"periodic_response at speed={float(speed)} rad/s: {res.message()} "
-                           f"(residual {float(res.residual):.3g} after {int(res.iterations)} "
-                           "iterations)")
-    return res
+    return throw_if_failed(res, res.result, throw, lambda: (
+        f"periodic_response at speed={float(speed)} rad/s: {res.message()} (residual "
+        f"{float(res.residual):.3g} after {int(res.iterations)} iterations)"))
 
 
 _orbit_residual_jit = compiled(_orbit_residual)
