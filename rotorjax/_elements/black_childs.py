@@ -35,6 +35,8 @@ import jax
 import jax.numpy as jnp
 from jax import Array, lax
 
+from .._implicit import implicit_root
+
 # Newton steps on u = log V. The residual r(u) = log[(1+z+2 sigma) rho V^2/2] - log dP
 # has slope dr/du in [1, 2] for any m0 in (-1, 0] (d log lam/d log V lies in
 # [-1, m0]), so Newton from the frictionless upper bound converges fast: to
@@ -125,10 +127,10 @@ def axial_velocity(L, R, c, dP, rho, nu, speed, z, n0, m0, iterations=NEWTON_ITE
     """Mean axial velocity ``V`` (m/s) from ``dP = (1 + z + 2 sigma(V)) rho V^2/2``.
 
     Newton iterations on ``log V`` run on stop-gradient inputs from the
-    frictionless bound ``V = sqrt(2 dP / (rho (1 + z)))``; one final Newton
-    correction with a stop-gradient slope re-attaches the inputs, so the value
-    is the converged root and its first derivatives are the
-    implicit-function-theorem ones, ``dV/dp = -(dr/dp)/(dr/dV)`` (higher
+    frictionless bound ``V = sqrt(2 dP / (rho (1 + z)))``; the converged root
+    then gets its first derivatives from the implicit function theorem,
+    ``du/dp = -(dr/dp)/(dr/du)`` (`rotorjax._implicit.implicit_root` of the
+    elementwise residual: a plain call evaluates nothing more; higher
     derivatives are not exact).
 
     **Arguments:** as `black_childs` (arrays broadcast together); `iterations`
@@ -136,21 +138,21 @@ def axial_velocity(L, R, c, dP, rho, nu, speed, z, n0, m0, iterations=NEWTON_ITE
 
     **Returns:** ``V``, m/s.
     """
-    args = (L, R, c, dP, rho, nu, speed, z, n0, m0)
-    frozen = tuple(lax.stop_gradient(jnp.asarray(a, dtype=float)) for a in args)
+    args = tuple(jnp.asarray(a, dtype=float) for a in (L, R, c, dP, rho, nu, speed, z, n0, m0))
+    frozen = lax.stop_gradient(args)
     shape = jnp.broadcast_shapes(*(a.shape for a in frozen))
 
-    def slope(u, *p):  # the residual is elementwise in u: its Jacobian is diagonal
-        return jax.jvp(lambda v: _log_residual(v, *p), (u,), (jnp.ones_like(u),))[1]
-
-    def newton(_, u):
-        return u - _log_residual(u, *frozen) / slope(u, *frozen)
+    def newton(_, u):  # the residual is elementwise in u: its Jacobian is diagonal
+        r, slope = jax.jvp(lambda v: _log_residual(v, *frozen), (u,), (jnp.ones_like(u),))
+        return u - r / slope
 
     u0 = 0.5 * (jnp.log(2 * frozen[3] / frozen[4]) - jnp.log1p(frozen[7]))
-    u0 = jnp.broadcast_to(u0, shape)
-    u = lax.stop_gradient(lax.fori_loop(0, iterations, newton, u0))
-    u = u - _log_residual(u, *args) / lax.stop_gradient(slope(u, *frozen))
-    return jnp.exp(u)
+    u = lax.fori_loop(0, iterations, newton, jnp.broadcast_to(u0, shape))
+    return jnp.exp(implicit_root(_residual_of, u, None, args))
+
+
+def _residual_of(u, args):
+    return _log_residual(u, *args)
 
 
 def black_childs(L, R, c, dP, rho, nu, speed, z, n0, m0,

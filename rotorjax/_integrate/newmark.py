@@ -32,7 +32,6 @@ The increment form has no such cancellation.
 paper's §3; REFERENCE.md §5.1.
 """
 
-from functools import partial
 from typing import NamedTuple
 
 import equinox as eqx
@@ -46,6 +45,7 @@ from .._assembly import assemble
 from .._dofs import translation_dofs
 from .._elements.seal import BlackChildsSeal
 from .._elements.unbalance import unbalance_amplitude
+from .._implicit import implicit_root
 
 ALPHA = 0.25  # Newmark "beta": average acceleration
 DELTA = 0.5  # Newmark "gamma": no numerical damping
@@ -58,7 +58,7 @@ DELTA = 0.5  # Newmark "gamma": no numerical damping
 # stiffness reduction and drops the circulatory sin(g_h) term (sign 0), like
 # `unbalance_response`; for the paper's eta_h = 1.5e-4 its effect on the onset
 # of the physical modes is below 0.1 % (compare `stability_threshold` with
-# hysteretic="rotating_frame" and "none").
+# hysteretic="rotating_frame" and "none"); the package policy is in rotorjax._analysis.modal's docstring.
 HYSTERETIC_SIGN = 0.0
 
 
@@ -290,15 +290,18 @@ def solve_small(J, g):
 def newton_solve(fun, x0, params, settings, offset):
     """Newton's method for ``g(x, params) = 0``, differentiated implicitly.
 
-    The iteration is a `lax.while_loop`; its derivative is not taken through
-    the loop but from the implicit function theorem at the returned root,
-    ``dx = -J^-1 (dg/dparams) dparams`` (a `jax.custom_jvp`), so `jax.jacfwd`
-    (shooting's monodromy matrix) and reverse mode see the converged root and
-    the primal costs nothing extra. The starting guess carries no derivative.
+    The iteration is a `lax.while_loop` on gradient-stopped values; its
+    derivative is not taken through the loop but from the implicit function
+    theorem at the returned root, ``dx = -J^-1 (dg/dparams) dparams``
+    (`rotorjax._implicit.implicit_root`, ``J`` from the same evaluation of
+    `fun` at the root and solved by `solve_small`), so `jax.jacfwd` (shooting's
+    monodromy matrix) and reverse mode see the converged root and the primal
+    costs nothing extra. The starting guess carries no derivative.
 
     **Arguments:**
 
-    - `fun`: ``fun(x, params) -> (g, J)``, residual (n,) and Jacobian (n, n).
+    - `fun`: ``fun(x, params) -> (g, J)``, residual (n,) and Jacobian (n, n);
+      a module-level function (it must not close over traced values).
     - `x0`: (n,) starting guess.
     - `params`: pytree of arrays the residual depends on.
     - `settings`: `NewtonSettings`.
@@ -309,14 +312,12 @@ def newton_solve(fun, x0, params, settings, offset):
     ``max|g|`` at the last iterate where ``g`` was evaluated (the one before
     `x`).
     """
-    tols = (settings.rtol, settings.atol, jax.lax.stop_gradient(offset))
-    return _newton(fun, settings.max_iter, jax.lax.stop_gradient(x0), params, tols)
+    stopped = jax.lax.stop_gradient((settings.rtol, settings.atol, x0, params, offset))
+    x, done, res, it = _newton(fun, settings.max_iter, *stopped)
+    return implicit_root(fun, x, None, params, solve=solve_small, with_jacobian=True), done, res, it
 
 
-@partial(jax.custom_jvp, nondiff_argnums=(0, 1))
-def _newton(fun, max_iter, x0, params, tols):
-    rtol, atol, offset = tols
-
+def _newton(fun, max_iter, rtol, atol, x0, params, offset):
     def cond(carry):
         _, it, done, _ = carry
         return (it < max_iter) & ~done
@@ -331,15 +332,3 @@ def _newton(fun, max_iter, x0, params, tols):
     init = (x0, jnp.asarray(0), jnp.asarray(False), jnp.zeros((), dtype=x0.dtype))
     x, it, done, res = jax.lax.while_loop(cond, body, init)
     return x, done, res, it
-
-
-@_newton.defjvp
-def _newton_jvp(fun, max_iter, primals, tangents):
-    x0, params, tols = primals
-    out = _newton(fun, max_iter, x0, params, tols)
-    x = out[0]
-    dg = jax.jvp(lambda p: fun(x, p)[0], (params,), (tangents[1],))[1]
-    J = fun(x, params)[1]
-    dx = -solve_small(J, dg)
-    float0 = jax.dtypes.float0
-    return out, (dx, np.zeros((), float0), jnp.zeros_like(out[2]), np.zeros((), float0))
