@@ -4,7 +4,7 @@ import equinox as eqx
 import jax.numpy as jnp
 from jax import Array
 
-from ._checks import require
+from ._checks import concrete, require
 
 
 class Material(eqx.Module):
@@ -20,7 +20,9 @@ class Material(eqx.Module):
     - `name`: a label, not used in computation.
 
     **Raises:** `ValueError` unless exactly two of E, G_s, Poisson are given, or
-    if a value is non-physical (rho, E, G_s <= 0, Poisson outside (-1, 0.5)).
+    if a value is non-physical (rho, E, G_s <= 0 or non-finite, Poisson outside
+    (-1, 0.5), also the Poisson's ratio that a given E and G_s imply), or not
+    a real scalar.
     """
 
     rho: Array
@@ -40,12 +42,19 @@ class Material(eqx.Module):
         if Poisson is not None:
             require(lambda v: (v > -1) & (v < 0.5), Poisson, "Material.Poisson",
                     "Poisson's ratio must lie in (-1, 0.5)")
+        for field, v, what in (("E", E, "Young's modulus"), ("G_s", G_s, "shear modulus")):
+            if v is not None:
+                require(lambda x: x > 0, v, f"Material.{field}", f"{what} must be positive (Pa)")
         if E is None:
-            E = 2 * jnp.asarray(G_s) * (1 + jnp.asarray(Poisson))
+            E = 2 * jnp.asarray(G_s, dtype=float) * (1 + jnp.asarray(Poisson, dtype=float))
         elif G_s is None:
-            G_s = jnp.asarray(E) / (2 * (1 + jnp.asarray(Poisson)))
-        require(lambda v: v > 0, E, "Material.E", "Young's modulus must be positive (Pa)")
-        require(lambda v: v > 0, G_s, "Material.G_s", "shear modulus must be positive (Pa)")
+            G_s = jnp.asarray(E, dtype=float) / (2 * (1 + jnp.asarray(Poisson, dtype=float)))
+        else:
+            e, g = concrete(E), concrete(G_s)
+            if e is not None and g is not None and not e < 3 * g:
+                raise ValueError(f"Material.(E, G_s)=({e.item()!r}, {g.item()!r}) is invalid: they imply "
+                                 f"Poisson = E / (2 G_s) - 1 = {e.item() / (2 * g.item()) - 1:.6g}, outside "
+                                 "(-1, 0.5); give E < 3 G_s")
         self.rho = jnp.asarray(rho, dtype=float)
         self.E = jnp.asarray(E, dtype=float)
         self.G_s = jnp.asarray(G_s, dtype=float)

@@ -6,9 +6,9 @@ import equinox as eqx
 import jax.numpy as jnp
 import numpy as np
 
-from ._checks import concrete
+from ._checks import check_type, concrete, sequence
 from ._dofs import DOF_PER_NODE
-from ._elements.bearing import BearingElement
+from ._elements.bearing import AbstractLinearSupport
 from ._elements.disk import DiskElement
 from ._elements.nonlinear import AbstractNonlinearElement
 from ._elements.shaft import ShaftElement
@@ -44,10 +44,11 @@ class Rotor(eqx.Module):
     - `shaft_elements`: sequence of `ShaftElement`, left to right (layers at one
       position next to each other).
     - `disk_elements`: sequence of `DiskElement`.
-    - `bearing_elements`: sequence of `BearingElement` (supports and external
-      dampers; several at one node add up).
-    - `seal_elements`: sequence of seal elements (e.g. `MuszynskaSeal`); the
-      linear analyses use their linearisation about the centred position.
+    - `bearing_elements`: sequence of linear supports, `AbstractLinearSupport`
+      (`BearingElement`: supports and external dampers; several at one node add up).
+    - `seal_elements`: sequence of seal elements (e.g. `MuszynskaSeal`; any
+      `AbstractNonlinearElement`); the linear analyses use their linearisation
+      about the centred position.
     - `nonlinear_elements`: sequence of other nonlinear nodal forces
       (`NodalForce`, `CubicSpring`, `RubContact`, `SqueezeFilmDamper`, any
       `AbstractNonlinearElement`). Seals may be given here too: they join
@@ -60,8 +61,13 @@ class Rotor(eqx.Module):
     **Raises:** `ValueError` for an empty shaft, a shaft element whose ``n`` is
     below its predecessor's or leaves a gap (the message names the element and
     the missing span), layers at one position with different ``L`` (naming
-    both), a disk/bearing/seal/nonlinear node outside ``0..N-1``, or a
-    nonlinear element that is not an `AbstractNonlinearElement`.
+    both), or a disk/bearing/seal/nonlinear node outside ``0..N-1``;
+    `rotorjax._checks.InputTypeError` (a `TypeError` and a `ValueError`) naming
+    the field and index (``Rotor.bearing_elements[2]``), the type received and
+    what to pass, for an element of the wrong kind: not a `ShaftElement`,
+    `DiskElement`, `AbstractLinearSupport` (bearing_elements) or
+    `AbstractNonlinearElement` (seal_elements, nonlinear_elements), or a field
+    that is not a sequence.
     """
 
     shaft_elements: tuple
@@ -76,25 +82,23 @@ class Rotor(eqx.Module):
         from ._elements.seal import AbstractMuszynskaSeal
 
         numbered, n_nodes = number_shafts(shaft_elements)
-        nonlinear_elements = tuple(nonlinear_elements)
-        for j, el in enumerate(nonlinear_elements):
-            if not isinstance(el, AbstractNonlinearElement):
-                raise ValueError(
-                    f"Rotor.nonlinear_elements[{j}]={type(el).__name__} is invalid: pass nonlinear "
-                    "elements (NodalForce, CubicSpring, RubContact, SqueezeFilmDamper, a seal, or "
-                    "your own AbstractNonlinearElement subclass)")
-        seal_elements = tuple(seal_elements) + tuple(
+        disk_elements = sequence(disk_elements, "Rotor.disk_elements")
+        bearing_elements = sequence(bearing_elements, "Rotor.bearing_elements")
+        seal_elements = sequence(seal_elements, "Rotor.seal_elements")
+        nonlinear_elements = sequence(nonlinear_elements, "Rotor.nonlinear_elements")
+        for field, items, kind in (("disk_elements", disk_elements, DiskElement),
+                                   ("bearing_elements", bearing_elements, AbstractLinearSupport),
+                                   ("seal_elements", seal_elements, AbstractNonlinearElement),
+                                   ("nonlinear_elements", nonlinear_elements, AbstractNonlinearElement)):
+            for j, el in enumerate(items):
+                check_type(el, kind, f"Rotor.{field}[{j}]", _FIXES[field] + _elsewhere(el))
+        seal_elements = seal_elements + tuple(
             e for e in nonlinear_elements if isinstance(e, AbstractMuszynskaSeal))
         nonlinear_elements = tuple(e for e in nonlinear_elements
                                    if not isinstance(e, AbstractMuszynskaSeal))
-        for field, items, kind in (("disk_elements", disk_elements, DiskElement),
-                                   ("bearing_elements", bearing_elements, BearingElement),
-                                   ("seal_elements", seal_elements, None),
-                                   ("nonlinear_elements", nonlinear_elements, None)):
+        for field, items in (("disk_elements", disk_elements), ("bearing_elements", bearing_elements),
+                             ("seal_elements", seal_elements), ("nonlinear_elements", nonlinear_elements)):
             for j, el in enumerate(items):
-                if kind is not None and not isinstance(el, kind):
-                    raise ValueError(f"Rotor.{field}[{j}]={type(el).__name__} is invalid: "
-                                     f"pass {kind.__name__} objects")
                 if not 0 <= el.n < n_nodes:
                     raise ValueError(
                         f"Rotor.{field}[{j}].n={el.n} is out of range: this shaft has nodes "
@@ -167,6 +171,26 @@ class Rotor(eqx.Module):
         return shaft + sum(d.m for d in self.disk_elements)
 
 
+_FIXES = {
+    "disk_elements": "pass DiskElement objects",
+    "bearing_elements": "pass linear supports (BearingElement, or your own AbstractLinearSupport subclass)",
+    "seal_elements": "pass seals (MuszynskaSeal, BlackChildsSeal) or other AbstractNonlinearElement objects",
+    "nonlinear_elements": "pass nonlinear elements (NodalForce, CubicSpring, RubContact, "
+                          "SqueezeFilmDamper, a seal, or your own AbstractNonlinearElement subclass)",
+}
+
+
+def _elsewhere(el):
+    """Where `el` belongs when it is a model element given in the wrong field."""
+    if isinstance(el, AbstractLinearSupport):
+        return f"; a {type(el).__name__} goes in bearing_elements"
+    if isinstance(el, AbstractNonlinearElement):
+        return f"; a {type(el).__name__} goes in seal_elements or nonlinear_elements"
+    if isinstance(el, DiskElement | ShaftElement):
+        return f"; a {type(el).__name__} goes in {'disk' if isinstance(el, DiskElement) else 'shaft'}_elements"
+    return ""
+
+
 def _at(i, el, field=None, value=None):
     """``Rotor.shaft_elements[i].field=value (tag 't')`` for messages."""
     tag = "" if el.tag is None else f" (tag {el.tag!r})"
@@ -178,14 +202,12 @@ def number_shafts(shaft_elements):
     """``(elements with their n set, n_nodes)``, checked against the rules of
     `Rotor` (non-decreasing ``n`` from 0, no gaps, equal ``L`` per position);
     ``ValueError`` naming the element(s) otherwise."""
-    shaft_elements = tuple(shaft_elements)
+    shaft_elements = sequence(shaft_elements, "Rotor.shaft_elements")
     if not shaft_elements:
         raise ValueError("Rotor.shaft_elements=() is invalid: give at least one ShaftElement")
     numbered = []
     for i, el in enumerate(shaft_elements):
-        if not isinstance(el, ShaftElement):
-            raise ValueError(f"Rotor.shaft_elements[{i}]={type(el).__name__} is invalid: "
-                             "pass ShaftElement objects")
+        check_type(el, ShaftElement, f"Rotor.shaft_elements[{i}]", "pass ShaftElement objects" + _elsewhere(el))
         prev = numbered[-1] if numbered else None
         n = (0 if prev is None else prev.n + 1) if el.n is None else el.n
         if prev is None and n != 0:

@@ -28,8 +28,9 @@ from rotorjax._elements.unbalance import Unbalance, unbalance_amplitude
 from rotorjax._integrate.monolithic import MonolithicNewmark
 from rotorjax._integrate.newmark import NewmarkState, initial_state
 from rotorjax._integrate.pdim import pdim_step
-from rotorjax._integrate.time_response import (NEWTON_FAILED, SEAL_RUB, SUCCESSFUL, TimeResponse,
-                                               integrate_period, integration_system, time_response)
+from rotorjax._integrate.time_response import (TimeResponseResults, integrate_period, integration_system,
+                                               time_response)
+from rotorjax._results import RESULTS
 from rotorjax._post import amplitude_spectrum, orbit, peaks, poincare
 from rotorjax._tolerances import (NEWTON_ATOL_PER_CLEARANCE, NEWTON_MAX_ITER, NEWTON_RTOL,
                                   seal_newton_tolerances)
@@ -78,10 +79,11 @@ def _rotor(seals=(), cxx=0.0):
     return rj.Rotor(base.shaft_elements, base.disk_elements, bearings, tuple(seals))
 
 
-class CubicSeal(eqx.Module):
+class CubicSeal(rj.AbstractNonlinearElement):
     """Stand-in nonlinear seal: ``F = -(k1 + k3 |q|^2) q - c q' - m q''`` on (x, y).
 
-    Only the interface of `MuszynskaSeal` that the integrators use.
+    A declared nonlinear element (a `Rotor` rejects any other object) with the
+    seal's own fault measure and name.
     """
 
     k1: jax.Array
@@ -90,6 +92,14 @@ class CubicSeal(eqx.Module):
     m: jax.Array
     clearance: jax.Array
     n: int = eqx.field(static=True)
+
+    @property
+    def length_scale(self):
+        return self.clearance
+
+    @property
+    def fault_name(self):
+        return "seal rub"
 
     def eccentricity(self, q2):
         return jnp.sqrt(jnp.sum(q2**2)) / self.clearance
@@ -266,7 +276,7 @@ def rub_args():
 
 def test_rub_reported_and_state_frozen(rub_args):
     resp = time_response(*rub_args, save_every=10, throw=False, **NEWTON)
-    assert int(resp.status) == SEAL_RUB and not bool(resp.success)
+    assert resp.result == RESULTS.seal_rub and not bool(resp.success)
     assert int(resp.fault_node) == SEAL_NODE and float(resp.fault_eccentricity) >= 1
     assert 0 < float(resp.fault_time) < 0.05
     assert np.all(np.isfinite(resp.q)) and np.all(np.isfinite(resp.qdot))
@@ -286,7 +296,7 @@ def test_throw_raises_with_message(rub_args):
 def test_newton_failure_reported(seal_rotor):
     resp = time_response(seal_rotor, SPEED, 0.01, 1e-4, [Unbalance(SEAL_NODE, 2e-3)],
                          newton_rtol=1e-15, newton_atol=0.0, newton_max_iter=1, throw=False)
-    assert int(resp.status) == NEWTON_FAILED
+    assert resp.result == RESULTS.newton_failed
     assert int(resp.fault_step) == 0 and float(resp.fault_time) == pytest.approx(1e-4)
     assert np.isfinite(float(resp.fault_residual)) and float(resp.fault_residual) > 0
     assert np.all(resp.q == 0)  # frozen at the initial state
@@ -316,9 +326,10 @@ def test_vmap_over_speeds_and_initial_states(seal_rotor):
     q0 = jnp.zeros((2, seal_rotor.ndof)).at[1, 8].set(3e-4)
     out = jax.vmap(lambda q: time_response(seal_rotor, SPEED, T, dt, ub, (q, jnp.zeros_like(q)),
                                            save_every=50, throw=False, **NEWTON))(q0)
-    assert out.status.tolist() == [SUCCESSFUL, SEAL_RUB]
+    assert out.success.tolist() == [True, False]
+    assert np.asarray(out.result == RESULTS.seal_rub).tolist() == [False, True]
     assert out.fault_step.tolist() == [-1, -1] and "initial state" in out.message()[1]
-    with pytest.raises(RuntimeError, match="seal eccentricity reached 1"):  # throw=True under vmap
+    with pytest.raises(RuntimeError, match="seal eccentricity >= 1"):  # throw=True under vmap
         jax.vmap(lambda q: time_response(seal_rotor, SPEED, T, dt, ub, (q, jnp.zeros_like(q)),
                                          save_every=50, **NEWTON))(q0)
 
@@ -366,8 +377,8 @@ def test_gradient_through_time_response_matches_finite_differences(seal_rotor):
 
 def _synthetic(t, q, qdot):
     z = jnp.asarray(0)
-    return TimeResponse(t=jnp.asarray(t), q=jnp.asarray(q), qdot=jnp.asarray(qdot),
-                        speed=jnp.asarray(SPEED), status=z, fault_step=z - 1,
+    return TimeResponseResults(t=jnp.asarray(t), q=jnp.asarray(q), qdot=jnp.asarray(qdot),
+                        speed=jnp.asarray(SPEED), result=RESULTS.successful, fault_step=z - 1,
                         fault_time=jnp.asarray(0.0), fault_node=z - 1,
                         fault_residual=jnp.asarray(0.0), fault_eccentricity=jnp.asarray(0.0),
                         newton_iterations=z, max_newton_iterations=z, dt=jnp.asarray(t[1] - t[0]),

@@ -6,7 +6,9 @@ import os
 import tempfile
 from pathlib import Path
 
+import equinox as eqx
 import jax
+import jax.numpy as jnp
 import numpy as np
 import pytest
 import tomli_w
@@ -56,7 +58,10 @@ tags = st.none() | st.text(st.characters(blacklist_categories=("Cs",)), max_size
 
 @st.composite
 def materials(draw):
-    return Material(rho=draw(floats(1e3, 2e4)), E=draw(floats(5e10, 4e11)), G_s=draw(floats(2e10, 2e11)),
+    # E from G_s and a Poisson's ratio in (0.1, 0.45): an (E, G_s) pair that implies a ratio
+    # outside (-1, 0.5) is refused by Material itself
+    G_s = draw(floats(2e10, 2e11))
+    return Material(rho=draw(floats(1e3, 2e4)), E=2 * G_s * (1 + draw(floats(0.1, 0.45))), G_s=G_s,
                     name=draw(st.sampled_from(["steel", "alloy"])))  # same names, other values: ids
 
 
@@ -388,7 +393,13 @@ def test_save_is_atomic(tmp_path, monkeypatch):
 
 
 def test_save_refuses_non_finite(tmp_path):
+    # The constructor refuses a NaN coefficient; a model edited afterwards (eqx.tree_at) is still
+    # refused by save, so a file never holds one.
+    with pytest.raises(ValueError, match=r"BearingElement\.kxy=nan is invalid"):
+        BearingElement(0, kxx=1e6, cxx=0.0, kxy=float("nan"))
     rotor = rj.Rotor([ShaftElement(0.1, 0.0, 0.02, rj.examples.steel())],
-                     bearing_elements=[BearingElement(0, kxx=1e6, cxx=0.0, kxy=float("nan"))])
+                     bearing_elements=[BearingElement(0, kxx=1e6, cxx=0.0, kxy=0.0)])
+    table = rotor.bearing_elements[0].coefficients  # (8, n_freq): kxx, kxy, ...
+    rotor = eqx.tree_at(lambda r: r.bearing_elements[0].coefficients, rotor, table.at[1].set(jnp.nan))
     with pytest.raises(ValueError, match=r"bearing\[0\]\.kxy=nan is not finite"):
         rotor.save(tmp_path / "r.json")

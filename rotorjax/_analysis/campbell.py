@@ -5,8 +5,9 @@ import jax
 import jax.numpy as jnp
 from jax import Array
 
+from .._checks import check_hysteretic, check_num_modes, check_speeds
 from .._compile import compiled
-from .modal import modal_core
+from .modal import HYSTERETIC_DEFAULT, modal_core
 
 
 class CampbellResults(eqx.Module):
@@ -61,7 +62,7 @@ def _greedy_assign(mac):
     return assign, value
 
 
-def campbell(rotor, speeds, num_modes=12, hysteretic="rotating_frame") -> CampbellResults:
+def campbell(rotor, speeds, num_modes=12, hysteretic=HYSTERETIC_DEFAULT) -> CampbellResults:
     """Modal analysis at every speed of `speeds` (rad/s) at once.
 
     All speeds are solved in one vectorised call (`jax.vmap`); each mode is
@@ -69,10 +70,16 @@ def campbell(rotor, speeds, num_modes=12, hysteretic="rotating_frame") -> Campbe
     complex shape (greedy assignment, highest MAC first), so crossing and
     veering modes keep their identity (`CampbellResults.tracked`).
 
-    **Arguments:** `rotor`; `speeds` (n_speeds,) rad/s; `num_modes` (static);
-    `hysteretic` as in `modal`. Compiled once per rotor structure, number of
-    speeds, `num_modes` and policy.
+    **Arguments:** `rotor`; `speeds` (n_speeds,) rad/s, finite, non-empty;
+    `num_modes` (static, as in `modal`); `hysteretic` as in `modal` (default
+    ``"rotating_frame"``, the package's policy: ``rotorjax._analysis.modal``).
+    Compiled once per rotor structure, number of speeds, `num_modes` and policy.
+
+    **Raises:** `ValueError` for bad `speeds`, `num_modes` or `hysteretic`.
     """
+    check_speeds(speeds, "campbell")
+    check_num_modes(num_modes, rotor, "campbell")
+    check_hysteretic(hysteretic, "campbell")
     return _campbell_jit(rotor, jnp.asarray(speeds, dtype=float), num_modes, hysteretic)
 
 

@@ -1,4 +1,47 @@
-"""Complex modal analysis of the linear rotor at one speed."""
+"""Complex modal analysis of the linear rotor at one speed, and the hysteretic-damping policy.
+
+**The hysteretic policy** (one for the whole package; `HYSTERETIC` lists it).
+A shaft's hysteretic loss factor ``eta_h`` gives a stiffness ``cos(g_h) K``
+and a circulatory term ``-s sin(g_h) K_c`` (``rotorjax._elements.shaft``).
+The loss is rate-independent and acts in the rotating frame, so its sign
+``s`` is the sign of the whirl frequency seen there, which differs from mode
+to mode and is zero for synchronous whirl. An analysis that takes a
+``hysteretic`` argument accepts:
+
+- ``"rotating_frame"`` (`HYSTERETIC_DEFAULT`): each mode gets its own ``s``
+  (the constant form solved exactly, then an exact first-order shift of the
+  forward modes faster than the spin to ``s = +1``; see `modal`);
+- ``"constant"``: ``s = -1`` for every mode, the paper's constant-coefficient
+  form (eq. 9), what a linear time-domain model with that term would see;
+- ``"none"``: ``s = 0``, the circulatory term dropped (``cos(g_h) K`` stays).
+
+Defaults, and why they differ:
+
+- `modal`, `campbell`, `stability_threshold`, `floquet`: ``"rotating_frame"``
+  (physical for every mode; the ``"constant"`` form makes high-order FE forward
+  modes look unstable). In `floquet` it only picks the frequency branch of the
+  critical multiplier, which an ``O(eta_h)`` shift cannot change.
+- `critical_speeds`: ``"none"``. A critical speed is a root of ``wd_k(w) = w``;
+  there the mode whirls synchronously, its deflection is frozen in the rotating
+  frame and ``s`` is zero, so the physical hysteretic contribution at the root
+  is nil. ``"rotating_frame"`` would reach that limit only through a sign flip
+  of ``s`` exactly at the root (``wd - speed`` changes sign there), a jump in
+  ``wd_k(w) - w`` that Newton cannot converge across. Only this circulatory
+  term is dropped: viscous (bearing, internal ``eta_v``, Rayleigh) damping
+  stays in ``wd``, so the critical speed is the damped synchronous crossing,
+  not the undamped one.
+- `unbalance_response`: ``s = 0``, fixed (not an argument): the synchronous
+  forced orbit is static in the rotating frame, for the same reason.
+- The time domain (`time_response`, `periodic_response`, `onset_speed`,
+  `harmonic_balance`, `continuation`): ``s = 0``, fixed
+  (`rotorjax._integrate.newmark.HYSTERETIC_SIGN`): a linear time-domain model
+  cannot follow each mode's rotating-frame sign, and the constant form makes
+  the turbopump's high-order modes grow, which would put the onset at the
+  bottom of any range; the effect of ``s`` on the physical modes' onset is
+  below 0.1 % for the paper's ``eta_h = 1.5e-4``.
+
+With ``eta_h = 0`` (every element) the three policies coincide.
+"""
 
 from functools import partial
 
@@ -8,12 +51,13 @@ import jax.numpy as jnp
 from jax import Array
 
 from .._assembly import assemble
-from .._checks import concrete
+from .._checks import check_hysteretic, check_num_modes, check_speed, concrete
 from .._compile import compiled
 from .._dofs import DOF_PER_NODE
 from .eigen import eig_right, eig_stopped, eigvals_differentiable, first_order, pencil_vectors
 
-HYSTERETIC = ("rotating_frame", "constant", "none")
+HYSTERETIC = ("rotating_frame", "constant", "none")  # the policies (module docstring)
+HYSTERETIC_DEFAULT = "rotating_frame"  # all but critical_speeds (module docstring: why)
 # A node takes part in the whirl classification when its orbit is larger than
 # this fraction of the mode's largest orbit (smaller ones are numerically noise).
 WHIRL_NODE_THRESHOLD = 1e-6
@@ -192,7 +236,7 @@ def _eigvals_unshifted_jvp(primals, tangents):
     return lam + first_order(W, A - A0, V) + shift(B), first_order(W, dA, V) + shift(dB)
 
 
-def modal(rotor, speed=0.0, num_modes=12, hysteretic="rotating_frame") -> ModalResults:
+def modal(rotor, speed=0.0, num_modes=12, hysteretic=HYSTERETIC_DEFAULT) -> ModalResults:
     """Complex eigenvalues and modes of `rotor` spinning at `speed`.
 
     Solves ``(lambda^2 M + lambda (C + speed G) + K_eff) phi = 0`` in first-order
@@ -229,22 +273,30 @@ def modal(rotor, speed=0.0, num_modes=12, hysteretic="rotating_frame") -> ModalR
     **Arguments:**
 
     - `rotor`: a `Rotor`.
-    - `speed`: rotor speed, rad/s.
-    - `num_modes`: number of modes returned (static).
-    - `hysteretic`: one of the policies above.
+    - `speed`: rotor speed, rad/s (finite; negative is the reverse spin).
+    - `num_modes`: number of modes returned (static int, ``1 .. 2 ndof``;
+      past the rotor's oscillatory modes, at most ``ndof``, they are padding
+      with ``valid`` False).
+    - `hysteretic`: one of the policies above (the package's policy: module
+      docstring of ``rotorjax._analysis.modal``).
 
     **Returns:** a `ModalResults`.
+
+    **Raises:** `ValueError` for a non-finite or non-scalar `speed`, a bad
+    `num_modes` or an unknown `hysteretic`, before anything compiles.
 
     Compiled once per rotor structure, `num_modes` and `hysteretic`; a new
     speed or parameter value reuses the compiled program.
     """
+    check_speed(speed, "modal")
+    check_num_modes(num_modes, rotor, "modal")
+    check_hysteretic(hysteretic, "modal")
     return _modal_jit(rotor, speed, num_modes, hysteretic)
 
 
 def modal_core(rotor, speed, num_modes=12, hysteretic="rotating_frame") -> ModalResults:
     """`modal` as a traceable function, for use inside other compiled analyses."""
-    if hysteretic not in HYSTERETIC:
-        raise ValueError(f"modal(hysteretic={hysteretic!r}) is invalid: use one of {HYSTERETIC}")
+    check_hysteretic(hysteretic, "modal")
     sm = assemble(rotor, speed)
     if hysteretic != "rotating_frame" or not rotor.has_hysteretic_damping:
         sign = 0.0 if hysteretic == "none" or not rotor.has_hysteretic_damping else -1.0

@@ -6,6 +6,7 @@ import jax.numpy as jnp
 from jax import Array
 
 from .._assembly import assemble
+from .._checks import check_speeds, check_type, sequence
 from .._compile import compiled
 from .._elements.unbalance import Unbalance, unbalance_amplitude
 
@@ -46,12 +47,18 @@ def unbalance_response(rotor, speeds, node=None, magnitude=None, phase=0.0, unba
     - `unbalance`: a sequence of `Unbalance` (instead of node/magnitude/phase).
 
     **Returns:** `ForcedResponseResults` with `response` of shape (n_speeds, n_dof).
+
+    **Raises:** `ValueError` for non-finite or non-1-D `speeds`, a missing or
+    bad unbalance (as `Unbalance`), or an unbalance node outside the rotor.
     """
+    check_speeds(speeds, "unbalance_response")
     if unbalance is None:
         if node is None or magnitude is None:
             raise ValueError("unbalance_response: give node and magnitude, or unbalance=[Unbalance(...)]")
         unbalance = [Unbalance(node, magnitude, phase)]
-    for u in unbalance:
+    unbalance = sequence(unbalance, "unbalance_response: unbalance")
+    for j, u in enumerate(unbalance):
+        check_type(u, Unbalance, f"unbalance_response: unbalance[{j}]", "pass Unbalance(node, magnitude, phase)")
         if u.node >= rotor.n_nodes:
             raise ValueError(f"Unbalance.node={u.node} is out of range: the rotor has nodes "
                              f"0..{rotor.n_nodes - 1}")

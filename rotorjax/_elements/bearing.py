@@ -1,17 +1,36 @@
-"""Linear 8-coefficient support (bearing, flexible support, external damper)."""
+"""Linear supports: the interface (`AbstractLinearSupport`) and the 8-coefficient bearing."""
+
+import abc
 
 import equinox as eqx
 import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
-from .._checks import concrete, require
+from .._checks import concrete, node_index, require
 
 EXTRAPOLATION = ("raise", "hold")
 _NAMES = ("kxx", "kxy", "kyx", "kyy", "cxx", "cxy", "cyx", "cyy")
 
 
-class BearingElement(eqx.Module):
+class AbstractLinearSupport(eqx.Module):
+    """A linear support at node ``n``: what `Rotor.bearing_elements` holds.
+
+    The assembly adds ``matrices(speed) = (K, C, M)``, each (2, 2) on the node's
+    (x, y) translations (N/m, N s/m, kg), to the rotor's matrices at every
+    speed; ``n`` is the node (a static int). `BearingElement` is the built-in
+    one; a seal is not a linear support but an `AbstractNonlinearElement`
+    (the linear analyses use its linearisation, `AbstractNonlinearElement.matrices`).
+    """
+
+    n: eqx.AbstractVar[int]
+
+    @abc.abstractmethod
+    def matrices(self, speed):
+        """``(K, C, M)``, each (2, 2), on the node's (x, y) at ``speed`` (rad/s)."""
+
+
+class BearingElement(AbstractLinearSupport):
     """A linear support at node ``n``: stiffness and damping on (x, y).
 
     Reaction force ``f = -[[kxx, kxy], [kyx, kyy]] q - [[cxx, cxy], [cyx, cyy]] q'``
@@ -21,9 +40,10 @@ class BearingElement(eqx.Module):
     **Arguments:**
 
     - `n`: node index (0-based).
-    - `kxx`, `kxy`, `kyx`, `kyy`: stiffness coefficients, N/m.
-    - `cxx`, `cxy`, `cyx`, `cyy`: damping coefficients, N s/m.
-      ``kyy`` defaults to ``kxx`` and ``cyy`` to ``cxx``.
+    - `kxx`, `kxy`, `kyx`, `kyy`: stiffness coefficients, N/m (finite; a
+      negative direct stiffness is allowed, e.g. an uncontrolled magnetic bearing).
+    - `cxx`, `cxy`, `cyx`, `cyy`: damping coefficients, N s/m (finite; the
+      direct ``cxx``, ``cyy`` >= 0). ``kyy`` defaults to ``kxx`` and ``cyy`` to ``cxx``.
     - `frequency`: rotor speeds (rad/s, strictly increasing) at which the
       coefficients are tabulated; then each coefficient is a scalar (constant)
       or an array of the same length, linearly interpolated in speed.
@@ -32,8 +52,11 @@ class BearingElement(eqx.Module):
       holds the end values constant. (ROSS extrapolates silently.)
     - `tag`: a label.
 
-    **Raises:** `ValueError` for a bad node index, table lengths that do not
-    match `frequency`, a non-increasing `frequency`, or an unknown policy.
+    **Raises:** `ValueError` for a bad node index, a non-finite coefficient or
+    speed, a negative direct damping, table lengths that do not match
+    `frequency`, an empty, non-1-D or non-increasing `frequency`, or an unknown
+    policy (`rotorjax._checks.InputTypeError`, also a `ValueError`, for a
+    string or complex value).
     """
 
     coefficients: Array  # (8, n_freq): kxx, kxy, kyx, kyy, cxx, cxy, cyx, cyy
@@ -44,8 +67,7 @@ class BearingElement(eqx.Module):
 
     def __init__(self, n, kxx, cxx, kyy=None, kxy=0.0, kyx=0.0, cyy=None, cxy=0.0, cyx=0.0,
                  frequency=None, extrapolation="raise", tag=None):
-        if int(n) != n or n < 0:
-            raise ValueError(f"BearingElement.n={n!r} is invalid: a node index is an integer >= 0")
+        n = node_index(n, "BearingElement.n")
         if extrapolation not in EXTRAPOLATION:
             raise ValueError(f"BearingElement.extrapolation={extrapolation!r} is invalid: "
                              f"use one of {EXTRAPOLATION}")
@@ -54,23 +76,32 @@ class BearingElement(eqx.Module):
         values = dict(kxx=kxx, kxy=kxy, kyx=kyx, kyy=kyy, cxx=cxx, cxy=cxy, cyx=cyx, cyy=cyy)
         n_freq = 1
         if frequency is not None:
+            require(None, frequency, "BearingElement.frequency", "tabulated speeds are finite (rad/s)",
+                    shape=None)
             frequency = jnp.atleast_1d(jnp.asarray(frequency, dtype=float))
+            if frequency.ndim != 1 or frequency.shape[0] == 0:
+                raise ValueError(f"BearingElement.frequency has shape {frequency.shape}: give a "
+                                 "non-empty 1-D table of speeds (rad/s)")
             n_freq = frequency.shape[0]
             require(lambda v: np.all(np.diff(v) > 0), frequency, "BearingElement.frequency",
-                    "tabulated speeds must be strictly increasing (rad/s)")
+                    "tabulated speeds must be strictly increasing (rad/s)", shape=None)
         rows = []
         for name in _NAMES:
+            require(None, values[name], f"BearingElement.{name}",
+                    "coefficients are finite (N/m, N s/m)", shape=None)
             v = jnp.atleast_1d(jnp.asarray(values[name], dtype=float))
             if v.ndim != 1 or v.shape[0] not in (1, n_freq):
+                got = f"{v.shape[0]} values" if v.ndim == 1 else f"shape {v.shape}"
                 raise ValueError(
-                    f"BearingElement.{name} has {v.shape[0]} values but frequency has {n_freq}: "
+                    f"BearingElement.{name} has {got} but frequency has {n_freq}: "
                     "give a scalar or one value per tabulated speed")
             rows.append(jnp.broadcast_to(v, (n_freq,)))
         self.coefficients = jnp.stack(rows)
         for name, row in zip(("cxx", "cyy"), (rows[4], rows[7])):
-            require(lambda v: v >= 0, row, f"BearingElement.{name}", "direct damping must be >= 0 (N s/m)")
+            require(lambda v: v >= 0, row, f"BearingElement.{name}", "direct damping must be >= 0 (N s/m)",
+                    shape=None)
         self.frequency = frequency
-        self.n = int(n)
+        self.n = n
         self.extrapolation = extrapolation
         self.tag = tag
 

@@ -4,7 +4,7 @@ import equinox as eqx
 import jax.numpy as jnp
 from jax import Array
 
-from .._checks import require
+from .._checks import check_type, node_index, require
 from .._material import Material
 
 
@@ -23,7 +23,8 @@ class DiskElement(eqx.Module):
     - `Ip`: polar moment of inertia, kg m^2.
     - `tag`: a label.
 
-    **Raises:** `ValueError` for a negative mass or inertia or a bad node index.
+    **Raises:** `ValueError` for a negative or non-finite mass or inertia, a
+    non-scalar value, or a bad node index.
     """
 
     m: Array
@@ -33,12 +34,11 @@ class DiskElement(eqx.Module):
     tag: str | None = eqx.field(static=True, default=None)
 
     def __init__(self, n, m, Id, Ip, tag=None):
-        if int(n) != n or n < 0:
-            raise ValueError(f"DiskElement.n={n!r} is invalid: a node index is an integer >= 0")
+        n = node_index(n, "DiskElement.n")
         require(lambda v: v >= 0, m, "DiskElement.m", "disk mass must be >= 0 (kg)")
         require(lambda v: v >= 0, Id, "DiskElement.Id", "diametral inertia must be >= 0 (kg m^2)")
         require(lambda v: v >= 0, Ip, "DiskElement.Ip", "polar inertia must be >= 0 (kg m^2)")
-        self.n = int(n)
+        self.n = n
         self.m = jnp.asarray(m, dtype=float)
         self.Id = jnp.asarray(Id, dtype=float)
         self.Ip = jnp.asarray(Ip, dtype=float)
@@ -50,14 +50,16 @@ class DiskElement(eqx.Module):
         diameter ``o_d`` (m): ``m = rho pi w (o_d^2 - i_d^2)/4``,
         ``Ip = m (o_d^2 + i_d^2)/8``, ``Id = Ip/2 + m w^2/12`` (as ROSS).
 
-        **Raises:** `ValueError` for ``width <= 0`` or ``i_d >= o_d``.
+        **Raises:** `ValueError` for ``width <= 0``, ``i_d < 0``, ``i_d >= o_d``
+        or a non-finite value; `rotorjax._checks.InputTypeError` (also a
+        `ValueError`) when `material` is not a `Material`.
         """
-        if not isinstance(material, Material):
-            raise ValueError(f"DiskElement.material={material!r} is invalid: pass a rotorjax.Material")
+        check_type(material, Material, "DiskElement.material", "pass a rotorjax.Material")
         require(lambda v: v > 0, width, "DiskElement.width", "disk width must be positive (m)")
         require(lambda v: v >= 0, i_d, "DiskElement.i_d", "bore diameter must be >= 0 (m)")
+        require(lambda v: v > 0, o_d, "DiskElement.o_d", "outer diameter must be positive (m)")
         require(lambda v: v[0] < v[1], jnp.stack([jnp.asarray(i_d, float), jnp.asarray(o_d, float)]),
-                "DiskElement.(i_d, o_d)", "bore diameter must be smaller than outer diameter")
+                "DiskElement.(i_d, o_d)", "bore diameter must be smaller than outer diameter", shape=(2,))
         m = material.rho * jnp.pi * width * (o_d**2 - i_d**2) / 4
         Ip = m * (o_d**2 + i_d**2) / 8
         Id = Ip / 2 + m * width**2 / 12

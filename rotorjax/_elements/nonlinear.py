@@ -36,14 +36,12 @@ import jax
 import jax.numpy as jnp
 from jax import Array
 
-from .._checks import require
+from .._checks import node_index, require
 
 
 def check_node(cls, n):
     """``n`` as an int node index, or a `ValueError` naming ``cls.n``."""
-    if isinstance(n, bool) or not isinstance(n, int | float) or int(n) != n or n < 0:
-        raise ValueError(f"{cls}.n={n!r} is invalid: a node index is an integer >= 0")
-    return int(n)
+    return node_index(n, f"{cls}.n")
 
 
 def _zeros2():
@@ -88,6 +86,10 @@ class AbstractNonlinearElement(eqx.Module):
 
 
 def _as_params(params):
+    """`params` with every leaf a float64 array; `ValueError` naming a non-finite or non-real leaf."""
+    for path, leaf in jax.tree_util.tree_leaves_with_path(params):
+        require(None, leaf, f"NodalForce.params{jax.tree_util.keystr(path)}",
+                "the law's parameters are finite real numbers", shape=None)
     return jax.tree_util.tree_map(lambda v: jnp.asarray(v, dtype=float), params)
 
 
@@ -112,9 +114,9 @@ class NodalForce(AbstractNonlinearElement):
       the Newton tolerance there is ``1e-12 x`` it.
     - `tag`: a label.
 
-    **Raises:** `ValueError` for a bad node, a `force` that is not callable, or
-    a non-positive `length_scale`; the first call checks that `force`
-    returns two values.
+    **Raises:** `ValueError` for a bad node, a `force` that is not callable, a
+    non-finite or non-real leaf of `params`, or a non-positive `length_scale`;
+    the first call checks that `force` returns two values.
     """
 
     n: int = eqx.field(static=True)
@@ -182,8 +184,7 @@ class CubicSpring(AbstractNonlinearElement):
 
     def __init__(self, n, k3, k1=0.0, tag=None):
         self.n = check_node("CubicSpring", n)
-        require(lambda v: jnp.isfinite(v), k3, "CubicSpring.k3",
-                "the cubic stiffness must be finite (N/m^3)")
+        require(None, k3, "CubicSpring.k3", "the cubic stiffness must be finite (N/m^3)")
         require(lambda v: v >= 0, k1, "CubicSpring.k1", "the linear stiffness must be >= 0 (N/m)")
         self.k3 = jnp.asarray(k3, dtype=float)
         self.k1 = jnp.asarray(k1, dtype=float)

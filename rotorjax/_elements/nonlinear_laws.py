@@ -8,7 +8,7 @@ the fixed frame from the x axis.
 
 - `RubContact`: a penalty contact at a radial clearance with regularised
   Coulomb friction, defined (and smooth) for every displacement, so it is not
-  a fault; `contact_state` reads its contact history off a `TimeResponse`.
+  a fault; `contact_state` reads its contact history off a `TimeResponseResults`.
 - `SqueezeFilmDamper`: the short-bearing (Ocvirk) squeeze-film force for
   general, not only circular, motion of the journal, with a cavitated
   (pi-film) or full (2pi-film) film; it bottoms (a fault) when the film closes.
@@ -69,7 +69,7 @@ def _unit(v):
 
 
 def _positive(cls, field, value, unit):
-    require(lambda v: np.isfinite(v) & (v > 0), value, f"{cls}.{field}", f"must be finite and > 0 ({unit})")
+    require(lambda v: v > 0, value, f"{cls}.{field}", f"must be finite and > 0 ({unit})")
     return jnp.asarray(value, dtype=float)
 
 
@@ -142,7 +142,7 @@ class RubContact(AbstractNonlinearElement):
         self.clearance = _positive("RubContact", "clearance", clearance, "m")
         self.k_contact = _positive("RubContact", "k_contact", k_contact, "N/m")
         for name, v, unit in (("mu", mu, "a friction coefficient"), ("radius", radius, "m")):
-            require(lambda x: np.isfinite(x) & (x >= 0), v, f"RubContact.{name}",
+            require(lambda x: x >= 0, v, f"RubContact.{name}",
                     f"must be finite and >= 0 ({unit})")
         self.mu = jnp.asarray(mu, dtype=float)
         self.radius = jnp.asarray(radius, dtype=float)
@@ -188,7 +188,7 @@ class RubContact(AbstractNonlinearElement):
 
 
 class ContactState(eqx.Module):
-    """The contact history of one `RubContact` over a `TimeResponse`'s saved samples.
+    """The contact history of one `RubContact` over a `TimeResponseResults`' saved samples.
 
     - `index`: the element's position in `Rotor.nonlinear_elements`; `n`: its node.
     - `in_contact`: (n_saved,) bool, ``delta > 0`` at each saved sample.
@@ -216,7 +216,7 @@ def contact_state(rotor, response) -> tuple:
     **Arguments:**
 
     - `rotor`: the `Rotor` that was integrated.
-    - `response`: its `TimeResponse` (fields ``t`` (n_saved,), ``q``
+    - `response`: its `TimeResponseResults` (fields ``t`` (n_saved,), ``q``
       (n_saved, ndof); batch axes in front are kept).
 
     **Returns:** a tuple of `ContactState`, one per `RubContact` in
@@ -322,7 +322,7 @@ class SqueezeFilmDamper(AbstractNonlinearElement):
         self.L = _positive("SqueezeFilmDamper", "L", L, "m")
         self.c = _positive("SqueezeFilmDamper", "c", c, "the radial clearance, m")
         self.mu = _positive("SqueezeFilmDamper", "mu", mu, "the dynamic viscosity, Pa s")
-        if cavitation not in ("pi", "2pi"):
+        if not isinstance(cavitation, str) or cavitation not in ("pi", "2pi"):
             raise ValueError(f"SqueezeFilmDamper.cavitation={cavitation!r} is invalid: use \"pi\" "
                              "(cavitated film, the default) or \"2pi\" (full film)")
         self.cavitation = cavitation

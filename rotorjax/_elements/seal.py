@@ -36,18 +36,20 @@ import abc
 
 import equinox as eqx
 import jax.numpy as jnp
+import numpy as np
 from jax import Array
 
 from .._checks import require
 from .black_childs import axial_velocity, black_childs
-from .nonlinear import AbstractNonlinearElement
+from .nonlinear import AbstractNonlinearElement, check_node
 
 # Above this eccentricity ratio the coefficient laws are frozen: at 0.999,
 # (1 - e^2)^-2.5 is already 5.6e6, so the force is a very stiff wall that keeps
 # the integrator finite until it reports e >= 1 as a rub fault.
 E_CLIP = 0.999
 
-_J = jnp.array([[0.0, 1.0], [-1.0, 0.0]])  # the cross-coupling pattern
+# NumPy, not jnp: importing rotorjax must not start a JAX backend (jax.distributed.initialize may follow)
+_J = np.array([[0.0, 1.0], [-1.0, 0.0]])  # the cross-coupling pattern
 
 
 def _safe_norm(q2):
@@ -63,12 +65,6 @@ def _operator(K, D, mf, tau, speed):
     Kq = (K - mf * w**2) * jnp.eye(2) + w * D * _J
     Cq = D * jnp.eye(2) + 2 * mf * w * _J
     return Kq, Cq
-
-
-def _check_node(cls, n):
-    if int(n) != n or n < 0:
-        raise ValueError(f"{cls}.n={n!r} is invalid: a node index is an integer >= 0")
-    return int(n)
 
 
 def _check_laws(cls, tau0, b, n_exp, clearance):
@@ -188,8 +184,9 @@ class MuszynskaSeal(AbstractMuszynskaSeal):
     - `clearance`: radial clearance, m.
     - `tag`: a label.
 
-    **Raises:** `ValueError` for a bad node index, negative ``K0``, ``D0`` or
-    ``mf``, or ``tau0``, ``b``, ``n_exp``, ``clearance`` out of range.
+    **Raises:** `ValueError` for a bad node index, a non-finite or non-scalar
+    value, negative ``K0``, ``D0`` or ``mf``, or ``tau0``, ``b``, ``n_exp``,
+    ``clearance`` out of range.
     """
 
     K0: Array
@@ -203,7 +200,7 @@ class MuszynskaSeal(AbstractMuszynskaSeal):
     tag: str | None = eqx.field(static=True, default=None)
 
     def __init__(self, n, K0, D0, mf, tau0, b, n_exp, clearance, tag=None):
-        self.n = _check_node("MuszynskaSeal", n)
+        self.n = check_node("MuszynskaSeal", n)
         for name, v, unit in (("K0", K0, "N/m"), ("D0", D0, "N s/m"), ("mf", mf, "kg")):
             require(lambda x: x >= 0, v, f"MuszynskaSeal.{name}", f"must be >= 0 ({unit})")
         self.K0, self.D0, self.mf = (jnp.asarray(v, dtype=float) for v in (K0, D0, mf))
@@ -250,9 +247,10 @@ class BlackChildsSeal(AbstractMuszynskaSeal):
     - `tau0`, `b`, `n_exp`: as `MuszynskaSeal` (paper Table 1: 0.49, 0.5, 2.5).
     - `tag`: a label.
 
-    **Raises:** `ValueError` for a bad node index, a non-positive ``L``, ``R``,
-    ``c``, ``dP``, ``rho``, ``nu`` or ``n0``, ``z < 0``, ``m0`` outside
-    (-1, 0], or ``tau0``, ``b``, ``n_exp`` out of range.
+    **Raises:** `ValueError` for a bad node index, a non-finite or non-scalar
+    value, a non-positive ``L``, ``R``, ``c``, ``dP``, ``rho``, ``nu`` or
+    ``n0``, ``z < 0``, ``m0`` outside (-1, 0], or ``tau0``, ``b``, ``n_exp``
+    out of range.
     """
 
     L: Array
@@ -272,7 +270,7 @@ class BlackChildsSeal(AbstractMuszynskaSeal):
 
     def __init__(self, n, L, R, c, dP, rho, nu, z=0.1, n0=0.079, m0=-0.25,
                  tau0=0.49, b=0.5, n_exp=2.5, tag=None):
-        self.n = _check_node("BlackChildsSeal", n)
+        self.n = check_node("BlackChildsSeal", n)
         for name, v, unit in (("L", L, "m"), ("R", R, "m"), ("dP", dP, "Pa"),
                               ("rho", rho, "kg/m^3"), ("nu", nu, "m^2/s (kinematic)"),
                               ("n0", n0, "Hirs coefficient")):

@@ -78,7 +78,7 @@ import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
-from .._checks import concrete, require
+from .._checks import check_type, concrete, node_index, require
 from .._material import Material
 
 SHEAR_METHODS = ("cowper", "hutchinson")
@@ -126,7 +126,10 @@ class ShaftElement(eqx.Module):
 
     **Raises:** `ValueError` for non-positive length, ``idl >= odl`` or
     ``idr >= odr``, negative diameters or damping (``eta_v``, ``eta_h``,
-    ``alpha``, ``beta``), or an unknown shear method.
+    ``alpha``, ``beta``), a non-finite or non-scalar value, a bad node index,
+    or an unknown shear method (`rotorjax._checks.InputTypeError`, also a
+    `ValueError`, for a string or complex value or a `material` that is not a
+    `Material`).
     """
 
     L: Array
@@ -154,7 +157,7 @@ class ShaftElement(eqx.Module):
         require(lambda v: v >= 0, idl, "ShaftElement.idl", "inner diameter must be >= 0 (m)")
         require(lambda v: v > 0, odl, "ShaftElement.odl", "outer diameter must be positive (m)")
         require(lambda v: v[0] < v[1], jnp.stack([jnp.asarray(idl, float), jnp.asarray(odl, float)]),
-                "ShaftElement.(idl, odl)", "inner diameter must be smaller than outer diameter")
+                "ShaftElement.(idl, odl)", "inner diameter must be smaller than outer diameter", shape=(2,))
         require(lambda v: v >= 0, eta_v, "ShaftElement.eta_v",
                 "internal viscous damping must be >= 0 (N s/m^2)")
         require(lambda v: v >= 0, eta_h, "ShaftElement.eta_h", "hysteretic loss factor must be >= 0")
@@ -164,21 +167,24 @@ class ShaftElement(eqx.Module):
                 "mass-proportional (Rayleigh) damping must be >= 0 (1/s)")
         require(lambda v: v >= 0, beta, "ShaftElement.beta",
                 "stiffness-proportional (Rayleigh) damping must be >= 0 (s)")
-        if not isinstance(material, Material):
-            raise ValueError(f"ShaftElement.material={material!r} is invalid: pass a rotorjax.Material")
-        if shear_method_calc not in SHEAR_METHODS:
+        check_type(material, Material, "ShaftElement.material", "pass a rotorjax.Material")
+        if not isinstance(shear_method_calc, str) or shear_method_calc not in SHEAR_METHODS:
             raise ValueError(f"ShaftElement.shear_method_calc={shear_method_calc!r} is invalid: "
                              f"use one of {SHEAR_METHODS}")
-        if n is not None and (int(n) != n or n < 0):
-            raise ValueError(f"ShaftElement.n={n!r} is invalid: a node index is an integer >= 0")
+        n = None if n is None else node_index(n, "ShaftElement.n")
+        for name, flag in (("shear_effects", shear_effects), ("rotary_inertia", rotary_inertia),
+                           ("gyroscopic", gyroscopic)):
+            if not (isinstance(flag, bool | np.bool_ | int | np.integer) and flag in (0, 1)):
+                raise ValueError(f"ShaftElement.{name}={flag!r} is invalid: pass True or False")
         tapered = False
         if idr is not None or odr is not None:
-            idr = jnp.asarray(idl if idr is None else idr, dtype=float)
-            odr = jnp.asarray(odl if odr is None else odr, dtype=float)
+            idr = idl if idr is None else idr
+            odr = odl if odr is None else odr
             require(lambda v: v >= 0, idr, "ShaftElement.idr", "right inner diameter must be >= 0 (m)")
             require(lambda v: v > 0, odr, "ShaftElement.odr", "right outer diameter must be positive (m)")
+            idr, odr = jnp.asarray(idr, dtype=float), jnp.asarray(odr, dtype=float)
             require(lambda v: v[0] < v[1], jnp.stack([idr, odr]), "ShaftElement.(idr, odr)",
-                    "right inner diameter must be smaller than right outer diameter")
+                    "right inner diameter must be smaller than right outer diameter", shape=(2,))
             ends = [concrete(v) for v in (idl, odl, idr, odr)]
             tapered = any(v is None for v in ends) or bool(ends[0] != ends[2] or ends[1] != ends[3])
             if not tapered:

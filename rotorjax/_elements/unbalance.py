@@ -4,7 +4,7 @@ import equinox as eqx
 import jax.numpy as jnp
 from jax import Array
 
-from .._checks import require
+from .._checks import node_index, require
 
 
 class Unbalance(eqx.Module):
@@ -20,6 +20,9 @@ class Unbalance(eqx.Module):
     - `node`: node index (0-based).
     - `magnitude`: unbalance ``m e``, kg m.
     - `phase`: angle, rad.
+
+    **Raises:** `ValueError` for a bad node index, a negative or non-finite
+    `magnitude`, or a non-finite `phase`.
     """
 
     magnitude: Array
@@ -27,10 +30,10 @@ class Unbalance(eqx.Module):
     node: int = eqx.field(static=True)
 
     def __init__(self, node, magnitude, phase=0.0):
-        if int(node) != node or node < 0:
-            raise ValueError(f"Unbalance.node={node!r} is invalid: a node index is an integer >= 0")
+        node = node_index(node, "Unbalance.node")
         require(lambda v: v >= 0, magnitude, "Unbalance.magnitude", "unbalance m*e must be >= 0 (kg m)")
-        self.node = int(node)
+        require(None, phase, "Unbalance.phase", "the phase is a finite angle (rad)")
+        self.node = node
         self.magnitude = jnp.asarray(magnitude, dtype=float)
         self.phase = jnp.asarray(phase, dtype=float)
 

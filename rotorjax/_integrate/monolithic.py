@@ -23,6 +23,7 @@ from jax import Array
 from .newmark import (LinearModel, NewmarkCoefficients, NewmarkState, NewtonSettings, advance,
                       effective_stiffness, history_operator, kinematics, newton_solve, predictor)
 from .pdim import linear_info, seal_info
+from .stepper import AbstractTimeStepper
 
 
 class MonolithicSystem(eqx.Module):
@@ -69,7 +70,7 @@ def monolithic_step_info(system: MonolithicSystem, state: NewmarkState, t):
     return advance(c, state, dq), info
 
 
-class MonolithicNewmark(eqx.Module):
+class MonolithicNewmark(AbstractTimeStepper):
     """Time-stepping strategy: Newmark with Newton on all DOFs (reference for `PDIM`).
 
     Pass as ``time_response(..., solver=MonolithicNewmark())``.

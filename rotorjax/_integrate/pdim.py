@@ -35,6 +35,7 @@ from jax import Array
 from .newmark import (LinearModel, NewmarkCoefficients, NewmarkState, NewtonSettings, StepInfo,
                       advance, effective_stiffness, history_operator, kinematics, newton_solve,
                       predictor, solve_small)
+from .stepper import AbstractTimeStepper
 
 
 class PDIMSystem(eqx.Module):
@@ -193,7 +194,7 @@ def pdim_step(system: PDIMSystem, state: NewmarkState, t) -> NewmarkState:
     return pdim_step_info(system, state, t)[0]
 
 
-class PDIM(eqx.Module):
+class PDIM(AbstractTimeStepper):
     """The PDIM time-stepping strategy (the default of `time_response`)."""
 
     def build(self, model, dt, newton) -> PDIMSystem:
