@@ -98,8 +98,8 @@ def main():
                                 settings=rj.ShootingSettings(steps_per_period=args.steps))
     paper_seal = rj.examples.turbopump_seal()  # Table 1: L = 21 mm, R = 45.3 mm
     q_max = 0.5 * float(paper_seal.leakage(OPERATING_SPEED))
-    problem = lambda ks: rj.SealDesignProblem(onset, leakage_limit=q_max, operating_speed=OPERATING_SPEED,
-                                              stiffnesses=ks)
+    problem = lambda ks: rj.examples.turbopump_seal_problem(onset, leakage_limit=q_max,
+                                                            operating_speed=OPERATING_SPEED, stiffnesses=ks)
     both = problem(KS)
     print(f"leakage limit: half the paper seal's {2 * q_max:.4f} kg/s = {q_max:.4f} kg/s at "
           f"{OPERATING_SPEED} rad/s; box L {both.length_bounds} m, R {both.radius_bounds} m; "
@@ -123,8 +123,8 @@ def main():
     worst = np.argmin(w, axis=-1)
     print("worst stiffness (index into k = " + ", ".join(f"{k:.2g}" for k in KS) + f") on the grid:\n{worst}")
     if not args.linear:
-        linear = rj.SealDesignProblem(rj.EigenvalueOnset((500.0, 20000.0)), leakage_limit=q_max,
-                                      operating_speed=OPERATING_SPEED, stiffnesses=KS)
+        linear = rj.examples.turbopump_seal_problem(rj.EigenvalueOnset((500.0, 20000.0)), leakage_limit=q_max,
+                                                    operating_speed=OPERATING_SPEED, stiffnesses=KS)
         gl, t_lin = timed(lambda: rj.seal_grid(linear, args.n, args.n))
         rel = np.asarray(gl.onset) / w - 1
         for j, k in enumerate(KS):

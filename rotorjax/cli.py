@@ -161,7 +161,7 @@ def analyse(args):
     _progress("linear stability threshold")
     thr = rj.stability_threshold(rotor, (max(top / 1000, 1e-3), 2 * top), throw=False)
     data["stability_threshold"] = dict(speed=float(thr.speed), whirl_frequency=float(thr.whirl_frequency),
-                                       status=int(thr.status), message=thr.message())
+                                       success=bool(thr.success), message=thr.message())
     if bool(thr.success):
         print(f"\nLinear stability threshold: {float(thr.speed):.2f} rad/s "
               f"(whirl {float(thr.whirl_frequency):.2f} rad/s)")
@@ -223,7 +223,7 @@ def onset(args):
     _progress(f"{what}: Floquet onset speed in [{lo:g}, {hi:g}] rad/s ({args.n_bracket}-point bracketing grid)")
     search = lambda r: rj.onset_speed(r, unbalance, (lo, hi), n_bracket=args.n_bracket, throw=False)
     res = search(rotor)
-    data = dict(model=what, range=[lo, hi], status=int(res.status), message=res.message(),
+    data = dict(model=what, range=[lo, hi], success=bool(res.success), message=res.message(),
                 speed=float(res.speed), whirl_frequency=float(res.whirl_frequency),
                 critical_multiplier=[float(res.critical_multiplier.real), float(res.critical_multiplier.imag)])
     if not bool(res.success):
@@ -297,6 +297,8 @@ def _parser():
     pp.add_argument("--out", type=Path, default=Path("paper_out"), help="folder for the figures")
     pp.add_argument("--quick", action="store_true", help="reduced sizes (CI)")
     pp.add_argument("--json", type=Path, default=None, help="write every printed number here")
+    pp.add_argument("--band", action="store_true",
+                    help="recompute the w_s(1.5e7) prediction band (tens of minutes), not the stored one")
     return parser
 
 
@@ -304,9 +306,9 @@ def main(argv=None):
     parser = _parser()
     args = parser.parse_args(argv)
     if args.command == "paper":
-        from ._paper import paper
+        from rotorjax import paper
 
-        paper(args.out, quick=args.quick, json_path=args.json)
+        paper.run(args.out, quick=args.quick, json_path=args.json, band=args.band)
         return 0
     if args.command in (None, "analyse", "onset"):
         if args.command is None:

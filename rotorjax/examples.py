@@ -1,10 +1,51 @@
-"""Example rotors shared by the docs, tests, benchmarks and the CLI."""
+"""Example rotors shared by the docs, tests, benchmarks and the CLI.
+
+The paper's turbopump (`turbopump`, its seal, unbalance, constants and seal
+design problem) and the paper's tables live with the paper study in
+`rotorjax.paper`; they are re-exported here, so ``rj.examples.turbopump(...)``
+is the short way to build it.
+"""
 
 from ._elements.bearing import BearingElement
 from ._elements.disk import DiskElement
 from ._elements.shaft import ShaftElement
 from ._material import Material
 from ._rotor import Rotor
+
+# The paper's turbopump and data (rotorjax/paper/turbopump.py, rotorjax/paper/tables.py).
+from .paper.tables import paper_tables as paper_tables
+from .paper.turbopump import DAMPING_KNEE as DAMPING_KNEE
+from .paper.turbopump import DESIGN_K as DESIGN_K
+from .paper.turbopump import EXTERNAL_DAMPING_FACTOR as EXTERNAL_DAMPING_FACTOR
+from .paper.turbopump import GEOMETRY as GEOMETRY
+from .paper.turbopump import INTERNAL_DAMPING_FACTOR as INTERNAL_DAMPING_FACTOR
+from .paper.turbopump import SEAL_B as SEAL_B
+from .paper.turbopump import SEAL_CLEARANCE as SEAL_CLEARANCE
+from .paper.turbopump import SEAL_DP as SEAL_DP
+from .paper.turbopump import SEAL_LENGTH as SEAL_LENGTH
+from .paper.turbopump import SEAL_LENGTH_BOUNDS as SEAL_LENGTH_BOUNDS
+from .paper.turbopump import SEAL_N as SEAL_N
+from .paper.turbopump import SEAL_NODE as SEAL_NODE
+from .paper.turbopump import SEAL_NU as SEAL_NU
+from .paper.turbopump import SEAL_RADIUS as SEAL_RADIUS
+from .paper.turbopump import SEAL_RADIUS_BOUNDS as SEAL_RADIUS_BOUNDS
+from .paper.turbopump import SEAL_RHO as SEAL_RHO
+from .paper.turbopump import SEAL_TAU0 as SEAL_TAU0
+from .paper.turbopump import SEAL_Z as SEAL_Z
+from .paper.turbopump import TURBOPUMP_DAMPERS as TURBOPUMP_DAMPERS
+from .paper.turbopump import TURBOPUMP_ELEMENTS as TURBOPUMP_ELEMENTS
+from .paper.turbopump import TURBOPUMP_ETA_H as TURBOPUMP_ETA_H
+from .paper.turbopump import TURBOPUMP_ETA_V_PAPER as TURBOPUMP_ETA_V_PAPER
+from .paper.turbopump import TURBOPUMP_PUMP_BEARING as TURBOPUMP_PUMP_BEARING
+from .paper.turbopump import TURBOPUMP_STEEL as TURBOPUMP_STEEL
+from .paper.turbopump import UNBALANCE_ECCENTRICITY as UNBALANCE_ECCENTRICITY
+from .paper.turbopump import design_factor as design_factor
+from .paper.turbopump import turbopump as turbopump
+from .paper.turbopump import turbopump_geometry as turbopump_geometry
+from .paper.turbopump import turbopump_seal as turbopump_seal
+from .paper.turbopump import turbopump_seal_problem as turbopump_seal_problem
+from .paper.turbopump import turbopump_seal_rotor as turbopump_seal_rotor
+from .paper.turbopump import turbopump_unbalance as turbopump_unbalance
 
 
 def steel() -> Material:
@@ -47,154 +88,3 @@ def duffing_jeffcott(k3=2e14, kb=2e6, cb=60.0) -> Rotor:
     disks = [DiskElement(2, 8.0, 0.02, 0.035)]
     bearings = [BearingElement(0, kxx=kb, cxx=cb), BearingElement(4, kxx=kb, cxx=cb)]
     return Rotor(shaft, disks, bearings, nonlinear_elements=[CubicSpring(2, k3)])
-
-
-# --- The turbopump of Bai, Xu & Wang (the target paper) --------------------------
-#
-# Published: 10 Timoshenko elements / 11 nodes, impeller disk at node 3, turbine
-# disk at node 9, bearings at nodes 4 (pump end, 6.5e7 N/m) and 7 (turbine end,
-# stiffness k), external dampers 47.64, 60.05, 67.18, 68.20 N s/m at nodes 3, 5,
-# 7, 8 (design k = 6.5e7), eta_v = 1700 N s/m^2, eta_h = 1.5e-4; at k = 1.5e7
-# the external damping is "2-3 times" and the internal damping "about 26 %".
-# NOT published: the shaft geometry and material, the disk data, the seal
-# pressure drop and fluid. The values below are a documented first guess
-# (total length 0.3 m, light short pump end), to be calibrated against the
-# paper's Table 3.
-def paper_tables():
-    """The target paper's data, transcribed: Tables 1-3 of Bai, Xu & Wang
-    (a copy of the project's ``shared/paper/tables.json``, shipped with the
-    package as ``rotorjax/data/paper_tables.json``), as a dict."""
-    import json
-    from importlib import resources
-
-    with resources.files("rotorjax").joinpath("data/paper_tables.json").open() as f:
-        return json.load(f)
-
-
-def _turbopump_geometry():
-    """The turbopump geometry: the calibrated set shipped in
-    ``rotorjax/data/turbopump.json`` (see its ``"source"`` entry)."""
-    import json
-    from importlib import resources
-
-    with resources.files("rotorjax").joinpath("data/turbopump.json").open() as f:
-        return json.load(f)
-
-
-_GEOMETRY = _turbopump_geometry()
-TURBOPUMP_ELEMENTS = 10  # shaft elements (11 nodes, 44 DOF)
-TURBOPUMP_STEEL = dict(rho=7810.0, E=211e9, G_s=81.2e9)  # a geometry without "material"
-TURBOPUMP_PUMP_BEARING = 6.5e7
-TURBOPUMP_DAMPERS = {3: 47.64, 5: 60.05, 7: 67.18, 8: 68.20}
-# eta_v: the paper's 1700 N s/m^2 times the geometry's "eta_v_factor", a
-# calibration factor for the unknown distribution of internal damping (Table 2's
-# w_s at k = 6.5e7 fixes it).
-TURBOPUMP_ETA_V_PAPER = 1700.0
-TURBOPUMP_ETA_H = 1.5e-4
-# Design 2 (k = 1.5e7) relative to design 1 (k = 6.5e7), the paper's section 4:
-# external damping "2-3 times", internal damping "about 26 %".
-DESIGN_K = (1.5e7, 6.5e7)
-EXTERNAL_DAMPING_FACTOR = (_GEOMETRY.get("external_damping_factor_design2", 2.5), 1.0)
-INTERNAL_DAMPING_FACTOR = (_GEOMETRY.get("internal_damping_factor_design2", 0.26), 1.0)
-
-
-def _design_factor(k, values):
-    """Damping factor at stiffness `k`: the paper measured the damping only at
-    its two designs (k = 1.5e7 and 6.5e7 N/m), so it is linear in k between
-    them and held beyond them (the paper's reading: damping "determined
-    according to the test data"), with a quadratic knee of width
-    `DAMPING_KNEE` (in units of the design interval) just outside each design
-    so that the factor, and every derivative with respect to k, is continuous:
-    exact and linear on [1.5e7, 6.5e7], constant beyond the knees, where it is
-    off the design value by half the knee (2.5 % of the span between the two
-    designs' factors)."""
-    import jax.numpy as jnp
-
-    (k1, k2), (f1, f2) = DESIGN_K, values
-    t = (k - k1) / (k2 - k1)
-    d = DAMPING_KNEE
-    lo = jnp.where(t < -d, -d / 2, t + t**2 / (2 * d))
-    hi = jnp.where(t > 1 + d, 1 + d / 2, t - (t - 1) ** 2 / (2 * d))
-    s = jnp.where(t < 0, lo, jnp.where(t > 1, hi, t))
-    return f1 + (f2 - f1) * s
-
-
-DAMPING_KNEE = 0.1
-
-
-# Seal (paper Table 1) and the fluid, which the paper leaves unspecified: nu =
-# 1.093e-6 m^2/s (Table 1) is water near 17 C, so rho = 1000 kg/m^3 is assumed;
-# the pressure drop and inlet loss are assumptions too (calibrated later).
-SEAL_NODE = 3
-SEAL_LENGTH = 0.021
-SEAL_RADIUS = 0.0453
-SEAL_CLEARANCE = 0.15e-3
-SEAL_TAU0, SEAL_B, SEAL_N = 0.49, 0.5, 2.5
-SEAL_NU = 1.093e-6
-SEAL_RHO = 1000.0
-SEAL_DP = _GEOMETRY.get("seal", {}).get("dP", 3.0e6)
-SEAL_Z = _GEOMETRY.get("seal", {}).get("z", 0.1)
-UNBALANCE_ECCENTRICITY = 0.01e-3  # m, the pump-end (impeller) disk
-
-
-def turbopump_seal(seal_length=SEAL_LENGTH, seal_radius=SEAL_RADIUS, dP=SEAL_DP, z=SEAL_Z):
-    """The paper's impeller seal at node 3: Muszynska law with Black-Childs
-    coefficients at the analysis speed; the clearance scales with the radius
-    (constant clearance/radius ratio, as in the paper's Fig. 12 study)."""
-    from ._elements.seal import BlackChildsSeal
-
-    c = SEAL_CLEARANCE * seal_radius / SEAL_RADIUS
-    return BlackChildsSeal(SEAL_NODE, seal_length, seal_radius, c, dP, SEAL_RHO, SEAL_NU,
-                           z=z, tau0=SEAL_TAU0, b=SEAL_B, n_exp=SEAL_N, tag="impeller seal")
-
-
-def turbopump_unbalance(geometry=None):
-    """The paper's unbalance: 0.01 mm mass eccentricity of the impeller disk
-    (of `geometry`, as in `turbopump`)."""
-    from ._elements.unbalance import Unbalance
-
-    g = _GEOMETRY if geometry is None else geometry
-    return [Unbalance(3, g["impeller"]["m"] * UNBALANCE_ECCENTRICITY, 0.0)]
-
-
-def turbopump(k=6.5e7, seal=False, seal_length=SEAL_LENGTH, seal_radius=SEAL_RADIUS, dP=None,
-              geometry=None):
-    """The turbopump rotor of the paper at turbine-end support stiffness `k` (N/m).
-
-    44 DOF (11 nodes); disks at nodes 3 (impeller) and 9 (turbine); bearings at
-    node 4 (6.5e7 N/m) and node 7 (`k`); external dampers at nodes 3, 5, 7, 8
-    and internal damping scaled between the paper's two designs (k = 6.5e7 and
-    1.5e7): linear in `k` between them, held beyond them (`_design_factor`).
-    With ``seal=True`` the impeller seal
-    (`turbopump_seal`) acts at node 3. `k`, `seal_length`, `seal_radius` and
-    `dP` may be traced (jit, grad, vmap).
-
-    `geometry`: the unpublished data, a dict in the format of the shipped
-    ``rotorjax/data/turbopump.json`` (``lengths``, ``diameters``, ``impeller``
-    and ``turbine`` {m, Id, Ip}, ``material`` {rho, E, G_s}, ``eta_v_factor``,
-    ``seal`` {dP, z}); None is the calibrated, shipped set. Its values may be
-    traced too (the calibration differentiates through them). `dP` (Pa)
-    overrides the geometry's seal pressure drop.
-    """
-    import jax.numpy as jnp
-
-    g = _GEOMETRY if geometry is None else geometry
-    lengths, diameters = g["lengths"], g["diameters"]
-    if len(lengths) != TURBOPUMP_ELEMENTS or len(diameters) != TURBOPUMP_ELEMENTS:
-        raise ValueError(f"turbopump: geometry has {len(lengths)} lengths and {len(diameters)} diameters; "
-                         f"the turbopump model has {TURBOPUMP_ELEMENTS} elements: give one of each per element")
-    mat = Material(**g.get("material", TURBOPUMP_STEEL), name="turbopump shaft")
-    eta_v = TURBOPUMP_ETA_V_PAPER * g.get("eta_v_factor", 1.0)
-    seal_data = g.get("seal", {})
-    dP = seal_data.get("dP", SEAL_DP) if dP is None else dP
-    fi = _design_factor(k, INTERNAL_DAMPING_FACTOR)
-    fe = _design_factor(k, EXTERNAL_DAMPING_FACTOR)
-    shaft = [ShaftElement(L, 0.0, d, mat, eta_v=eta_v * fi, eta_h=TURBOPUMP_ETA_H * fi)
-             for L, d in zip(lengths, diameters)]
-    disks = [DiskElement(3, **g["impeller"], tag="impeller"),
-             DiskElement(9, **g["turbine"], tag="turbine")]
-    bearings = [BearingElement(4, kxx=TURBOPUMP_PUMP_BEARING, cxx=0.0, tag="pump bearing"),
-                BearingElement(7, kxx=jnp.asarray(k, dtype=float), cxx=0.0, tag="turbine bearing")]
-    dampers = [BearingElement(n, kxx=0.0, cxx=c * fe, tag=f"damper {n}") for n, c in TURBOPUMP_DAMPERS.items()]
-    seals = [turbopump_seal(seal_length, seal_radius, dP, seal_data.get("z", SEAL_Z))] if seal else []
-    return Rotor(shaft, disks, bearings + dampers, seals)

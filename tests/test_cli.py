@@ -81,7 +81,7 @@ def test_analyse_and_onset_on_a_saved_random_rotor(tmp_path, capsys):
     crit = rj.critical_speeds(rj.load(model), 3)
     np.testing.assert_allclose([c["speed"] for c in a["critical_speeds"]], np.asarray(crit.speed), rtol=1e-12)
     thr = a["stability_threshold"]
-    assert thr["status"] == 0, thr["message"]
+    assert thr["success"], thr["message"]
     lo, hi = 0.8 * thr["speed"], 1.3 * thr["speed"]
 
     status, out = _run(capsys, ["onset", str(model), "--unbalance", "2:1e-5:0", "--range", str(lo), str(hi),

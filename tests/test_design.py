@@ -10,9 +10,12 @@
   leakage limit, at the minimum length `SealDesignProblem.minimum_length`.
 - The gradient of that objective (through the soft minimum and the map of the
   unit square onto the feasible set) against central finite differences.
-- Bad input raises `ValueError` naming the field and the value.
+- Bad input raises `ValueError` naming the field and the value; a `build`
+  that is not callable, or an onset method that is not an
+  `AbstractOnsetMethod` (a duck-typed one included), raises `TypeError`.
 """
 
+import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -76,8 +79,19 @@ def test_leakage_gradient_matches_finite_differences():
 
 @pytest.fixture(scope="module")
 def problem():
-    return rj.SealDesignProblem(ONSET, leakage_limit=LEAKAGE_LIMIT, operating_speed=OPERATING_SPEED,
-                                stiffnesses=STIFFNESSES, softmin_width=SOFTMIN_WIDTH)
+    return rj.examples.turbopump_seal_problem(ONSET, leakage_limit=LEAKAGE_LIMIT, operating_speed=OPERATING_SPEED,
+                                              stiffnesses=STIFFNESSES, softmin_width=SOFTMIN_WIDTH)
+
+
+def test_turbopump_problem_is_the_explicit_builder():
+    # The paper's default is only a builder and bounds passed to the core problem.
+    p = rj.examples.turbopump_seal_problem(ONSET, leakage_limit=LEAKAGE_LIMIT, operating_speed=OPERATING_SPEED)
+    q = rj.SealDesignProblem(rj.examples.turbopump_seal_rotor, ONSET, leakage_limit=LEAKAGE_LIMIT,
+                             operating_speed=OPERATING_SPEED, stiffnesses=(6.5e7,),
+                             length_bounds=(0.010, 0.040), radius_bounds=(0.030, 0.060))
+    assert p.build is q.build is rj.examples.turbopump_seal_rotor
+    assert (p.length_bounds, p.radius_bounds) == (q.length_bounds, q.radius_bounds)
+    np.testing.assert_array_equal(np.asarray(p.stiffnesses), np.asarray(q.stiffnesses))
 
 
 def test_minimum_length_meets_the_limit(problem):
@@ -90,7 +104,7 @@ def test_optimiser_beats_grid_with_fewer_evaluations(problem):
     grid = rj.seal_grid(problem, 4, 4)
     res = rj.optimise_seal(problem, max_steps=10)
     assert bool(jnp.any(grid.feasible)) and not bool(jnp.all(grid.feasible))
-    assert res.status == 0 and bool(jnp.all(res.path_ok))
+    assert bool(res.success) and bool(jnp.all(res.path_ok))
     assert float(res.objective) >= float(grid.best_objective)
     assert res.evaluations < grid.evaluations
     # Every iterate is feasible; the optimum is on the leakage limit (the limit binds).
@@ -131,18 +145,48 @@ def test_objective_gradient_matches_finite_differences(problem):
     (dict(stiffnesses=()), r"stiffnesses=\[\]"),
     (dict(stiffnesses=(-1e7,)), r"stiffnesses=\[-10000000.0\]"),
     (dict(softmin_width=0.0), r"softmin_width=0.0"),
-    (dict(build=lambda L, R, k: rj.examples.turbopump(k)), r"0 BlackChildsSeal"),
 ])
 def test_problem_rejects_bad_input(kwargs, match):
     args = dict(leakage_limit=LEAKAGE_LIMIT, operating_speed=OPERATING_SPEED) | kwargs
     with pytest.raises(ValueError, match=match):
-        rj.SealDesignProblem(ONSET, **args)
+        rj.examples.turbopump_seal_problem(ONSET, **args)
+
+
+BOX = dict(leakage_limit=1.0, operating_speed=0.0, stiffnesses=(6.5e7,), length_bounds=(0.010, 0.040),
+           radius_bounds=(0.030, 0.060))
+
+
+class DuckOnset(eqx.Module):
+    """Has the onset method's call, not its declared base."""
+
+    def __call__(self, rotor):
+        return jnp.asarray(1.0), jnp.asarray(True)
+
+
+class ConstantOnset(rj.AbstractOnsetMethod):
+    def __call__(self, rotor):
+        return jnp.asarray(1.0), jnp.asarray(True)
+
+
+def test_problem_rejects_a_bad_builder_or_onset_method():
+    with pytest.raises(ValueError, match=r"build returned a rotor with 0 BlackChildsSeal"):
+        rj.SealDesignProblem(lambda L, R, k: rj.examples.turbopump(k), ONSET, **BOX)
+    with pytest.raises(TypeError, match=r"SealDesignProblem.build=float is invalid: pass a function "
+                                        r"build\(L, R, k\) -> Rotor"):
+        rj.SealDesignProblem(6.5e7, ONSET, **BOX)
+    for bad, name in (("floquet", "str"), (DuckOnset(), "DuckOnset")):
+        with pytest.raises(TypeError, match=rf"SealDesignProblem.onset={name} is invalid: pass an "
+                                            "AbstractOnsetMethod"):
+            rj.SealDesignProblem(rj.examples.turbopump_seal_rotor, bad, **BOX)
+    with pytest.raises(TypeError):  # abstract: __call__ is not implemented
+        rj.AbstractOnsetMethod()
+    # A new method is any subclass that implements __call__.
+    p = rj.SealDesignProblem(rj.examples.turbopump_seal_rotor, ConstantOnset(), **BOX)
+    assert isinstance(p.onset, rj.AbstractOnsetMethod)
 
 
 def test_functions_reject_bad_input(problem):
     p = problem
-    with pytest.raises(ValueError, match="onset=str"):
-        rj.SealDesignProblem("floquet", leakage_limit=1.0, operating_speed=0.0)
     with pytest.raises(ValueError, match="max_steps=0"):
         rj.optimise_seal(p, max_steps=0)
     with pytest.raises(ValueError, match="gtol=0.0"):

@@ -17,7 +17,7 @@ import rotorjax as rj
 # Central differences with relative step 1e-4 in L and R: truncation ~ (1e-4)^2
 # times the curvature scale, plus root noise 1e-12 w_s / (1e-4 p): well below
 # 1e-4. In k the step is 1e-6: the designs sit at the ends of the damping
-# factors' C1 knee (`examples._design_factor`), where the curvature jumps, so
+# factors' C1 knee (`examples.design_factor`), where the curvature jumps, so
 # a central difference has a first-order error h / (4 knee) in the factor's
 # slope (3e-4 relative at h = 1e-4 k); at 1e-6 it is 3e-6, and the root noise
 # 1e-12 / 1e-6 = 1e-6.

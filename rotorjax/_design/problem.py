@@ -47,12 +47,9 @@ import numpy as np
 from jax import Array
 
 from .._compile import compiled
-from .. import examples
-from .._analysis.stability import stability_threshold
 from .._elements.black_childs import black_childs_from_reynolds
 from .._elements.seal import BlackChildsSeal
-from .._periodic.onset import onset_speed
-from .._periodic.shooting import ShootingSettings
+from .onset_method import AbstractOnsetMethod
 
 # Grid points and iterates count as meeting the limit when Q <= Q_max (1 + this):
 # the leakage on the limit (L = L_min) reproduces Q_max to the rounding of the
@@ -62,82 +59,12 @@ LEAKAGE_RTOL = 1e-9
 R_TOP_BISECTIONS = 60
 
 
-
 def _range(name, bounds, unit):
     lo, hi = (float(v) for v in bounds)
     if not 0 < lo < hi:
         raise ValueError(f"SealDesignProblem.{name}={(lo, hi)!r} is invalid: need 0 < lo < hi ({unit}); "
                          "give the bounds as (lower, upper)")
     return lo, hi
-
-
-def _speeds(cls, speed_range):
-    lo, hi = (float(v) for v in speed_range)
-    if not 0 < lo < hi:
-        raise ValueError(f"{cls}.speed_range={(lo, hi)!r} is invalid: need 0 < lo < hi (rad/s)")
-    return lo, hi
-
-
-class FloquetOnset(eqx.Module):
-    """Onset speed ``w_s`` from the Floquet multipliers (`onset_speed`), the nonlinear seal.
-
-    **Arguments:** `unbalance`: sequence of `Unbalance`; `speed_range`:
-    ``(lo, hi)`` searched for ``w_s``, rad/s; `n_bracket`: bracketing grid
-    size (>= 2); `settings`: `ShootingSettings` (default 64 Newmark steps per
-    period); `tol`: relative tolerance on ``w_s``.
-
-    **Raises:** `ValueError` unless ``0 < lo < hi`` and ``n_bracket >= 2``.
-    """
-
-    unbalance: tuple = eqx.field(converter=tuple)
-    speed_range: tuple[float, float] = eqx.field(static=True, converter=lambda r: _speeds("FloquetOnset", r))
-    n_bracket: int = eqx.field(static=True, default=5)
-    settings: ShootingSettings = ShootingSettings(steps_per_period=64)
-    tol: float = eqx.field(static=True, default=1e-9)
-
-    def __check_init__(self):
-        if int(self.n_bracket) < 2:
-            raise ValueError(f"FloquetOnset.n_bracket={self.n_bracket!r} is invalid: use at least 2 speeds")
-
-    def __call__(self, rotor):
-        """``(w_s, ok)``: rad/s and whether it was found."""
-        res = onset_speed(rotor, self.unbalance, self.speed_range, n_bracket=self.n_bracket,
-                          settings=self.settings, tol=self.tol, throw=False)
-        return res.speed, res.status == 0
-
-
-class EigenvalueOnset(eqx.Module):
-    """Linear onset speed (`stability_threshold`, the seal linearised about the centre).
-
-    Much cheaper than `FloquetOnset`: on the 2-core development box its
-    optimiser step compiles in about 30 s instead of 1.5 to 4 min, and the
-    benchmark's 8 x 8 grid at two stiffnesses takes 97 s instead of 394 s,
-    compilation included. On the turbopump it is within 1.2 % of the Floquet
-    onset speed, with the same trends in ``L`` and ``R``
-    (benchmarks/seal_design.py). Its gradient is `stability_threshold`'s
-    (implicit function theorem on the critical eigenvalue).
-
-    **Arguments:** `speed_range`: ``(lo, hi)``, rad/s; `n_grid`: bracketing
-    grid size; `bisections`: bisection steps after bracketing.
-
-    **Raises:** `ValueError` unless ``0 < lo < hi``.
-    """
-
-    speed_range: tuple[float, float] = eqx.field(static=True, converter=lambda r: _speeds("EigenvalueOnset", r))
-    n_grid: int = eqx.field(static=True, default=64)
-    bisections: int = eqx.field(static=True, default=60)
-
-    def __call__(self, rotor):
-        """``(w_s, ok)``: rad/s and whether it was found."""
-        res = stability_threshold(rotor, self.speed_range, n_grid=self.n_grid,
-                                  bisections=self.bisections, throw=False)
-        return res.speed, res.status == 0
-
-
-def turbopump_seal_rotor(L, R, k):
-    """The paper's turbopump at support stiffness `k` (N/m) with its impeller seal of
-    length `L` and radius `R` (m), clearance scaled with the radius (paper Fig. 12)."""
-    return examples.turbopump(k, seal=True, seal_length=L, seal_radius=R)
 
 
 def designed_seal(rotor) -> BlackChildsSeal:
@@ -164,41 +91,48 @@ class SealDesignProblem(eqx.Module):
 
     **Arguments:**
 
-    - `onset`: the onset-speed strategy, `FloquetOnset` (nonlinear seal,
-      shooting + Floquet) or `EigenvalueOnset` (linearised, cheap).
+    - `build`: ``build(L, R, k) -> Rotor``, the rotor with its seal of length
+      ``L`` and radius ``R`` (m) at support stiffness ``k`` (N/m). The rotor has
+      exactly one `BlackChildsSeal` (the designed one; its clearance and fluid
+      may depend on ``R``, not on ``L``), and `build` is traceable in all three
+      (jit, grad, vmap). The paper's turbopump is
+      `rotorjax.examples.turbopump_seal_problem`.
+    - `onset`: the onset-speed method, an `AbstractOnsetMethod`: `FloquetOnset`
+      (nonlinear seal, shooting + Floquet) or `EigenvalueOnset` (linearised, cheap).
     - `leakage_limit`: largest admissible leakage ``Q_max``, kg/s (> 0).
     - `operating_speed`: ``w_op``, rad/s (>= 0); the leakage is evaluated at
       this speed and the margin measured from it.
     - `stiffnesses`: support stiffnesses ``k_i`` passed to `build`, N/m (one or more).
     - `length_bounds`: ``(L_lo, L_hi)``, m. `radius_bounds`: ``(R_lo, R_hi)``, m.
-      Defaults: 10..40 mm around the paper's 21 mm; the paper's Fig. 12 radii 30..60 mm.
     - `softmin_width`: ``tau``, rad/s (> 0); the default 25 rad/s keeps ``J``
       within ``25 log n`` rad/s of the worst case.
-    - `build`: ``(L, R, k) -> Rotor`` with exactly one `BlackChildsSeal` (the
-      designed one; its clearance and fluid may depend on ``R``, not on ``L``),
-      traceable in all three; default `turbopump_seal_rotor`.
 
-    **Raises:** `ValueError` for inverted or non-positive bounds, a leakage
-    limit <= 0, a negative operating speed, no stiffness or a non-positive one,
-    ``softmin_width <= 0``, a `build` without exactly one `BlackChildsSeal`, or
-    a limit that no design in the bounds meets.
+    **Raises:** `TypeError` for a `build` that is not callable or an `onset`
+    that is not an `AbstractOnsetMethod`; `ValueError` for inverted or
+    non-positive bounds, a leakage limit <= 0, a negative operating speed, no
+    stiffness or a non-positive one, ``softmin_width <= 0``, a `build` without
+    exactly one `BlackChildsSeal`, or a limit that no design in the bounds meets.
     """
 
-    onset: FloquetOnset | EigenvalueOnset
+    build: Callable = eqx.field(static=True)
+    onset: AbstractOnsetMethod
     leakage_limit: Array
     operating_speed: Array
     stiffnesses: Array  # (nk,)
     length_bounds: tuple[float, float] = eqx.field(static=True)
     radius_bounds: tuple[float, float] = eqx.field(static=True)
     softmin_width: Array
-    build: Callable = eqx.field(static=True)
 
-    def __init__(self, onset, *, leakage_limit, operating_speed, stiffnesses=(6.5e7,),
-                 length_bounds=(0.010, 0.040), radius_bounds=(0.030, 0.060), softmin_width=25.0,
-                 build=turbopump_seal_rotor):
-        if not isinstance(onset, (FloquetOnset, EigenvalueOnset)):
-            raise ValueError(f"SealDesignProblem.onset={type(onset).__name__} is invalid: pass "
-                             "FloquetOnset(...) or EigenvalueOnset(...)")
+    def __init__(self, build, onset, *, leakage_limit, operating_speed, stiffnesses, length_bounds,
+                 radius_bounds, softmin_width=25.0):
+        if not callable(build):
+            raise TypeError(f"SealDesignProblem.build={type(build).__name__} is invalid: pass a function "
+                            "build(L, R, k) -> Rotor, e.g. lambda L, R, k: my_rotor(k, seal_length=L, "
+                            "seal_radius=R)")
+        if not isinstance(onset, AbstractOnsetMethod):
+            raise TypeError(f"SealDesignProblem.onset={type(onset).__name__} is invalid: pass an "
+                            "AbstractOnsetMethod, FloquetOnset(unbalance, speed_range) or "
+                            "EigenvalueOnset(speed_range)")
         self.length_bounds = _range("length_bounds", length_bounds, "m")
         self.radius_bounds = _range("radius_bounds", radius_bounds, "m")
         for name, v, fix in (("leakage_limit", leakage_limit, "must be > 0 (kg/s)"),

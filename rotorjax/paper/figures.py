@@ -1,4 +1,4 @@
-"""`rotorjax paper`: the nonlinear-response figures (Figs. 2-7).
+"""The paper study: the nonlinear-response figures (Figs. 2-7).
 
 Figs. 2-7: the turbopump with its nonlinear seal and the impeller unbalance,
 integrated from rest by PDIM just below and just above the model's onset speed
@@ -17,7 +17,14 @@ Public rotorjax functions only; plain NumPy/matplotlib on concrete results.
 
 import textwrap
 
+import equinox as eqx
+import jax
+import jax.numpy as jnp
 import numpy as np
+
+import rotorjax as rj
+
+from . import turbopump as tp
 
 KS = (6.5e7, 1.5e7)
 # The paper's speeds below / above its w_s (section 4, Figs. 2-7): (below, above, w_s).
@@ -26,7 +33,7 @@ PAPER_SPEEDS = {6.5e7: (3800.0, 4000.0, 3883.0), 1.5e7: (7000.0, 7200.0, 7073.4)
 PAPER_OMEGA = {6.5e7: (2932.0, 3075.0), 1.5e7: (1855.0, 1890.0)}
 FIG_NUMBERS = {6.5e7: (2, 3, 4), 1.5e7: (5, 6, 7)}
 SUPPORTS = ((4, "pump-end support (node 4)"), (7, "turbine-end support (node 7)"))
-SEAL_NODE = 3
+SEAL_NODE = tp.SEAL_NODE
 # Seal Newton of each PDIM step: relative / absolute (m) tolerances, iteration cap.
 NEWTON = dict(newton_rtol=1e-10, newton_atol=1e-15, newton_max_iter=30)
 # Steps per revolution of the fastest run (dt is shared by the vmapped runs);
@@ -51,19 +58,20 @@ MIN_TAIL_REVS = 20
 SATURATION_RTOL, SATURATION_WINDOW_S = 0.02, 1.0
 
 
-def _json_safe(obj):
+def json_safe(obj):
     """Non-finite floats (a missing peak, an onset not found) become None: strict JSON has no NaN."""
     if isinstance(obj, dict):
-        return {k: _json_safe(v) for k, v in obj.items()}
+        return {k: json_safe(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [_json_safe(v) for v in obj]
+        return [json_safe(v) for v in obj]
     if isinstance(obj, float) and not np.isfinite(obj):
         return None
     return obj
 
 
-def _plt():
-    from . import plotting  # noqa: F401  (selects a headless backend when needed)
+def pyplot():
+    """matplotlib.pyplot, after `rotorjax.plotting` has chosen a headless backend where needed."""
+    from rotorjax import plotting  # noqa: F401
     import matplotlib.pyplot as plt
 
     return plt
@@ -82,14 +90,12 @@ def _cases(ws):
     return cases
 
 
-def _batched(rj, jax, cases, n_steps, dt, save_every, x0=None, t0=0.0):
+def _batched(cases, n_steps, dt, save_every, x0=None, t0=0.0):
     """All `cases` in one vmapped `time_response` (throw=False: faults are read per run)."""
-    import jax.numpy as jnp
-
-    unb = tuple(rj.examples.turbopump_unbalance())
+    unb = tuple(tp.turbopump_unbalance())
 
     def one(k, w, x):
-        return rj.time_response(rj.examples.turbopump(k, seal=True), w, n_steps * dt, dt, unb, x,
+        return rj.time_response(tp.turbopump(k, seal=True), w, n_steps * dt, dt, unb, x,
                                 save_every=save_every, t0=t0, throw=False, **NEWTON)
 
     ks = jnp.array([c["k"] for c in cases])
@@ -99,11 +105,11 @@ def _batched(rj, jax, cases, n_steps, dt, save_every, x0=None, t0=0.0):
     return jax.vmap(one)(ks, ws, x0)
 
 
-def _take(jax, resp, i):
+def _take(resp, i):
     return jax.tree.map(lambda a: a[i], resp)
 
 
-def _integrate(rj, cases, spans, progress):
+def _integrate(cases, spans, progress):
     """Growth phase (saved once per revolution of the fastest run) then tail, per run.
 
     Faults are handled per run and recorded in the case (``fault``, ``usable``):
@@ -112,24 +118,22 @@ def _integrate(rj, cases, spans, progress):
     motion leading up to it; a fault too early for that, or a tail cut below
     `MIN_TAIL_REVS` revolutions, leaves the run without a usable record.
     """
-    import jax
-
     spr = spans["steps_per_rev"]
     dt = 2 * np.pi / max(c["speed"] for c in cases) / spr
     n_tail = spans["tail_revs"] * spr
     n_growth = int(spans["growth_s"] / dt) // spr * spr
     progress(f"Figs. 2-7: {len(cases)} runs, {n_growth + n_tail} steps of {dt:.3g} s each, vmapped")
-    grow = _batched(rj, jax, cases, n_growth, dt, spr)
-    tail = _batched(rj, jax, cases, n_tail, dt, spr // SAVES_PER_REV, (grow.q[:, -1], grow.qdot[:, -1]),
-                    n_growth * dt)
-    faults = (np.asarray(grow.status), grow.message(), np.asarray(grow.fault_step), tail.message())
-    runs = [dict(growth=_take(jax, grow, i), tail=_take(jax, tail, i)) for i in range(len(cases))]
-    for c, run, code, msg, step, tail_msg in zip(cases, runs, *faults):
-        if code != 0:
+    grow = _batched(cases, n_growth, dt, spr)
+    tail = _batched(cases, n_tail, dt, spr // SAVES_PER_REV, (grow.q[:, -1], grow.qdot[:, -1]), n_growth * dt)
+    faults = (np.asarray(grow.success), grow.message(), np.asarray(grow.fault_step), np.asarray(tail.success),
+              tail.message())
+    runs = [dict(growth=_take(grow, i), tail=_take(tail, i)) for i in range(len(cases))]
+    for c, run, ok, msg, step, tail_ok, tail_msg in zip(cases, runs, *faults):
+        if not ok:
             c["fault"] = msg
-            rerun = _rerun_before_fault(rj, c, int(step), dt, spr, n_tail, progress)
+            rerun = _rerun_before_fault(c, int(step), dt, spr, n_tail, progress)
             run.update(rerun if rerun else dict(tail=None))  # no tail from a frozen state
-        elif not tail_msg.startswith("successful"):
+        elif not tail_ok:
             c["fault"] = tail_msg
             progress(f"k = {c['k']:.2g}, {c['speed']:.0f} rad/s: {tail_msg} (tail truncated there)")
         run["growth"] = _trim(run["growth"])
@@ -138,20 +142,17 @@ def _integrate(rj, cases, spans, progress):
     return runs, dt
 
 
-def _rerun_before_fault(rj, case, fault_step, dt, spr, n_tail, progress):
+def _rerun_before_fault(case, fault_step, dt, spr, n_tail, progress):
     """One run again, its growth phase cut a tail's length (plus a revolution) before `fault_step`."""
-    import jax
-
     n_growth = (fault_step - n_tail - spr) // spr * spr
     where = f"k = {case['k']:.2g}, {case['speed']:.0f} rad/s: {case['fault']}"
     if n_growth < spr:
         progress(f"{where} -> too early for a tail before it: no usable record")
         return {}
     progress(f"{where} -> rerun alone, stopping {n_tail + spr} steps before it")
-    grow = _batched(rj, jax, [case], n_growth, dt, spr)
-    tail = _batched(rj, jax, [case], n_tail, dt, spr // SAVES_PER_REV,
-                    (grow.q[:, -1], grow.qdot[:, -1]), n_growth * dt)
-    return dict(growth=_take(jax, grow, 0), tail=_take(jax, tail, 0))
+    grow = _batched([case], n_growth, dt, spr)
+    tail = _batched([case], n_tail, dt, spr // SAVES_PER_REV, (grow.q[:, -1], grow.qdot[:, -1]), n_growth * dt)
+    return dict(growth=_take(grow, 0), tail=_take(tail, 0))
 
 
 def _tail_revolutions(resp, speed):
@@ -162,8 +163,6 @@ def _tail_revolutions(resp, speed):
 # --------------------------------------------------------------------- post-processing
 def _trim(resp):
     """`resp` without the samples from its fault on (the state is frozen after one)."""
-    import equinox as eqx
-
     if bool(resp.success):
         return resp
     keep = np.asarray(resp.t) < float(resp.fault_time)
@@ -211,19 +210,20 @@ def _whole_revolutions_start(resp, speed):
     return t[-1] - (round(n_rev * period / h) - 1) * h - 0.5 * h
 
 
-def _support_numbers(rj, resp, speed, node):
+def _support_numbers(resp, speed, node):
     """Amplitudes (um), spectral peaks and Poincare spread of one support over the tail."""
     t_start = _whole_revolutions_start(resp, speed)
     w, a = rj.amplitude_spectrum(resp, node, "x", t_start=t_start)
     p = rj.peaks(w, a, speed, band=3 * (w[1] - w[0]))
-    if not p.sub_amplitude > SUB_PRESENT_RATIO * p.sync_amplitude:
-        p = p._replace(sub_frequency=np.nan, sub_amplitude=np.nan)
+    sub_frequency, sub_amplitude = float(p.sub_frequency), float(p.sub_amplitude)
+    if not sub_amplitude > SUB_PRESENT_RATIO * p.sync_amplitude:
+        sub_frequency = sub_amplitude = np.nan
     _, x, y = rj.poincare(resp, node, speed, t_start=t_start)
     _, q, _ = _good(resp)
     um = lambda v: float(1e6 * v)
     return dict(max_radius_um=um(_radius(q, node).max()), sync_amplitude_um=um(p.sync_amplitude),
-                sub_amplitude_um=um(p.sub_amplitude), sub_frequency=float(p.sub_frequency),
-                sub_ratio=float(p.sub_frequency / speed), resolution=float(w[1] - w[0]),
+                sub_amplitude_um=um(sub_amplitude), sub_frequency=sub_frequency,
+                sub_ratio=sub_frequency / speed, resolution=float(w[1] - w[0]),
                 poincare_points=int(len(x)), poincare_spread_um=um(np.hypot(x - x.mean(), y - y.mean()).max()))
 
 
@@ -232,7 +232,7 @@ def _steady(resp, node):
     return bool(len(r) >= 2 and abs(r[-1] / r[-2] - 1) < SATURATION_RTOL)
 
 
-def _numbers(rj, case, run):
+def _numbers(case, run):
     """The JSON entry of one run; ``supports`` is None for a run without a usable record."""
     rec = run["tail"] if case["usable"] else run["growth"]
     t, q, _ = _good(rec)
@@ -240,8 +240,8 @@ def _numbers(rj, case, run):
     out["paper_Omega"] = list(PAPER_OMEGA[case["k"]])
     out.update(status=case.get("fault", "successful"), usable_record=case["usable"],
                duration_s=float(t[-1]), steady_envelope=_steady(run["growth"], 7),
-               seal_max_eccentricity=float(_radius(q, SEAL_NODE).max() / rj.examples.SEAL_CLEARANCE))
-    out["supports"] = ({str(node): _support_numbers(rj, run["tail"], case["speed"], node) for node, _ in SUPPORTS}
+               seal_max_eccentricity=float(_radius(q, SEAL_NODE).max() / tp.SEAL_CLEARANCE))
+    out["supports"] = ({str(node): _support_numbers(run["tail"], case["speed"], node) for node, _ in SUPPORTS}
                        if case["usable"] else None)
     return out
 
@@ -308,7 +308,7 @@ def _envelope_panel(ax, cases, runs):
     ax.legend(fontsize=7)
 
 
-def _fig_spectra(rj, plt, path, case, run, num, fig_no):
+def _fig_spectra(plt, path, case, run, num, fig_no):
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.3))
     w0 = case["speed"]
     for ax, (node, name) in zip(axes, SUPPORTS):
@@ -337,7 +337,7 @@ def _fig_spectra(rj, plt, path, case, run, num, fig_no):
     plt.close(fig)
 
 
-def _fig_poincare(rj, plt, path, cases, runs, nums, fig_no):
+def _fig_poincare(plt, path, cases, runs, nums, fig_no):
     fig, axes = plt.subplots(1, 2, figsize=(11, 5.3))
     ratio = nums[1]["supports"]["7"]["sub_ratio"] if nums[1]["supports"] else np.nan
     for ax, (node, name) in zip(axes, SUPPORTS):
@@ -362,10 +362,10 @@ def _fig_poincare(rj, plt, path, cases, runs, nums, fig_no):
     plt.close(fig)
 
 
-def response_figures(rj, out, quick, progress, ws):
+def response_figures(out, quick, progress, ws):
     """Figs. 2-7: orbits, spectra and Poincare maps just below and above the onset speed.
 
-    **Arguments:** `rj`: the rotorjax module; `out`: output folder (Path);
+    **Arguments:** `out`: output folder (Path);
     `quick`: reduced sizes (`SPANS`); `progress`: ``progress(msg)`` callback;
     `ws`: ``{6.5e7: w_s, 1.5e7: w_s}``, the model's Floquet onset speeds with
     the seal, rad/s (finite).
@@ -388,17 +388,17 @@ def response_figures(rj, out, quick, progress, ws):
     bad = {k: v for k, v in ws.items() if not np.isfinite(v)}
     if set(ws) != set(KS) or bad:
         raise ValueError(f"response_figures: ws={ws} is invalid: give finite onset speeds for k = {KS}")
-    plt, spans = _plt(), SPANS[bool(quick)]
+    plt, spans = pyplot(), SPANS[bool(quick)]
     cases = _cases(ws)
-    runs, dt = _integrate(rj, cases, spans, progress)
-    nums = [_numbers(rj, c, r) for c, r in zip(cases, runs)]
+    runs, dt = _integrate(cases, spans, progress)
+    nums = [_numbers(c, r) for c, r in zip(cases, runs)]
     result = dict(dt=dt, steps_per_rev=spans["steps_per_rev"], growth_s=spans["growth_s"],
                   tail_revs=spans["tail_revs"], runs=nums)
     for i, k in enumerate(KS):
         f2, f3, f4 = FIG_NUMBERS[k]
         cs, rs, ns = cases[2 * i:2 * i + 2], runs[2 * i:2 * i + 2], nums[2 * i:2 * i + 2]
         _fig_orbits(plt, out / f"fig{f2:02d}_orbits_k{k:.1e}.png", cs, rs, ns, spans, f2)
-        _fig_spectra(rj, plt, out / f"fig{f3:02d}_spectra_k{k:.1e}.png", cs[1], rs[1], ns[1], f3)
-        _fig_poincare(rj, plt, out / f"fig{f4:02d}_poincare_k{k:.1e}.png", cs, rs, ns, f4)
+        _fig_spectra(plt, out / f"fig{f3:02d}_spectra_k{k:.1e}.png", cs[1], rs[1], ns[1], f3)
+        _fig_poincare(plt, out / f"fig{f4:02d}_poincare_k{k:.1e}.png", cs, rs, ns, f4)
         progress(f"Figs. {f2}-{f4} (k = {k:.2g}) written")
-    return _json_safe(result)
+    return json_safe(result)

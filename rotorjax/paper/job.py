@@ -1,4 +1,4 @@
-"""`rotorjax paper`: the paper's Tables 2-3 and Figures 2-12.
+"""The paper job (`rotorjax paper`): the paper's Tables 2-3 and Figures 2-12.
 
 Everything is computed by the public functions a user calls. Reduced with
 ``quick`` (fewer stiffness points and steps per period) so that CI can run it.
@@ -8,9 +8,15 @@ import json
 import sys
 import time
 
+import jax
 import numpy as np
 
-from ._paper_seal import ONSET_RANGE, onset_point
+import rotorjax as rj
+
+from . import turbopump as tp
+from .figures import json_safe, pyplot, response_figures
+from .seal import ONSET_RANGE, onset_point, seal_geometry_figure
+from .tables import load, paper_tables
 
 TABLE2_KS = (6.5e7, 1.5e7)
 
@@ -23,9 +29,10 @@ def _err(a, b):
     return 100.0 * (a / b - 1.0)
 
 
-def table3(rj, jax, tables):
+def table3(tables):
+    """Table 3: the forward critical speeds with the seal at the paper's 15 stiffnesses (vmapped)."""
     ks = np.array([row["k"] for row in tables["table3"]])
-    fn = jax.jit(jax.vmap(lambda k: rj.critical_speeds(rj.examples.turbopump(k, seal=True), 3)))
+    fn = jax.jit(jax.vmap(lambda k: rj.critical_speeds(tp.turbopump(k, seal=True), 3)))
     res = fn(ks)
     w, ok = np.asarray(res.speed), np.asarray(res.converged)
     if not ok.all():
@@ -35,26 +42,26 @@ def table3(rj, jax, tables):
     return ks, w, rows
 
 
-def _threshold(rj, k):
+def _threshold(k):
     """Table 2's internal-damping case: the linear onset speed without the seal."""
-    return rj.stability_threshold(rj.examples.turbopump(k), ONSET_RANGE, throw=False)
+    return rj.stability_threshold(tp.turbopump(k), ONSET_RANGE, throw=False)
 
 
-def table2(rj, jax, settings, quick, ks3, w3):
-    """Table 2. The Floquet points are `_paper_seal.onset_point` calls, the
+def table2(settings, ks3, w3):
+    """Table 2. The Floquet points are `seal.onset_point` calls, the
     function Figs. 11 and 12 use, so one compiled `onset_speed` serves all three;
     the critical speeds with the seal are Table 3's (`ks3`, `w3`): the same model."""
     rows = []
     for k in TABLE2_KS:
         c1 = w3[list(ks3).index(k)]
-        c0 = rj.critical_speeds(rj.examples.turbopump(k), 2).speed
-        s0 = _threshold(rj, k)
+        c0 = rj.critical_speeds(tp.turbopump(k), 2).speed
+        s0 = _threshold(k)
         rows.append(dict(k=k, case="internal damping", wc1=float(c0[0]), wc2=float(c0[1]),
                          ws=float(s0.speed), Omega=float(s0.whirl_frequency), method="eigenvalues"))
-        o = onset_point(rj, k, rj.examples.SEAL_LENGTH, rj.examples.SEAL_RADIUS, settings)
+        o = onset_point(k, tp.SEAL_LENGTH, tp.SEAL_RADIUS, settings)
         rows.append(dict(k=k, case="seal and internal damping", wc1=float(c1[0]), wc2=float(c1[1]),
                          ws=o["ws"], Omega=o["whirl"], method="Floquet",
-                         ws_linearised_seal=o["ws_linearised_seal"], status=o["status"],
+                         ws_linearised_seal=o["ws_linearised_seal"], success=o["success"],
                          message=o["message"]))
         _progress(f"Table 2 at k = {k:.2g} done")
     return rows
@@ -83,10 +90,11 @@ def print_tables(t2, t3_rows, tables):
               f"{_err(row['ws'], ref['ws']):+.2f} %)  Omega {row['Omega']:7.1f} (paper {lo}-{hi})")
 
 
-def figures(rj, jax, out, ks, w3, tables, quick):
-    from . import plotting
-    import matplotlib.pyplot as plt
+def figures(out, ks, w3, tables):
+    """Figs. 8-10: the critical-speed variation with k and the forward mode shapes at both designs."""
+    from rotorjax import plotting
 
+    plt = pyplot()
     rel = w3 / w3[0] - 1.0
     fig, ax = plt.subplots(figsize=(6, 4))
     ref = np.array([[r["wc1"], r["wc2"], r["wc3"]] for r in tables["table3"]])
@@ -101,7 +109,7 @@ def figures(rj, jax, out, ks, w3, tables, quick):
     fig.tight_layout()
     fig.savefig(out / "fig08_critical_speed_variation.png", dpi=120)
     for k, name in ((6.5e7, "fig09"), (1.5e7, "fig10")):  # at w_c1, from Table 3
-        r = rj.examples.turbopump(k, seal=True)
+        r = tp.turbopump(k, seal=True)
         m = rj.modal(r, float(w3[list(ks).index(k), 0]), num_modes=8)
         fwd = [j for j in range(8) if int(m.whirl[j]) == 1][:3]
         plotting.mode_shapes(r, m, modes=fwd, path=out / f"{name}_mode_shapes_k{k:.1e}.png",
@@ -109,29 +117,28 @@ def figures(rj, jax, out, ks, w3, tables, quick):
     plt.close("all")
 
 
-def onset_sweep(rj, jax, settings, quick, t2):
+def onset_sweep(settings, quick, t2):
     """Fig. 11's points. Unbatched calls of the functions Table 2 and Fig. 12
     already compiled (a vmapped sweep would compile anew, ~100 s on 2 cores,
     against ~1 s per point to run); Table 2's two designs are reused."""
     # the paper's range of k; quick: the two designs, both ends and the middle
     ks = [0.5e7, 1.5e7, 4e7, 6.5e7, 7.5e7] if quick else [float(k) for k in np.linspace(0.5e7, 7.5e7, 15)]
     done = {(r["k"], r["case"]): r for r in t2}
-    lin, seal, status = [], [], []
+    lin, seal, success = [], [], []
     for k in ks:
         row = done.get((k, "internal damping"))
-        lin.append(row["ws"] if row else float(_threshold(rj, k).speed))
+        lin.append(row["ws"] if row else float(_threshold(k).speed))
         row = done.get((k, "seal and internal damping"))
-        o = row if row else onset_point(rj, k, rj.examples.SEAL_LENGTH, rj.examples.SEAL_RADIUS, settings)
-        seal.append(o["ws"] if o["status"] == 0 else np.nan)
-        status.append(o["status"])
-    return np.asarray(ks), np.asarray(lin), np.asarray(seal), status
+        o = row if row else onset_point(k, tp.SEAL_LENGTH, tp.SEAL_RADIUS, settings)
+        seal.append(o["ws"] if o["success"] else np.nan)
+        success.append(o["success"])
+    return np.asarray(ks), np.asarray(lin), np.asarray(seal), success
 
 
 def fig11(out, kk, lin, seal, tables):
     """Fig. 11: w_s against k with and without the seal, with the paper's Table 2
     points and test data (its "> 3800" drawn as a lower bound)."""
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot(kk, lin, "o-", label="internal damping (eigenvalues)")
     ax.plot(kk, seal, "s-", label="seal + internal damping (Floquet)")
@@ -155,39 +162,74 @@ def fig11(out, kk, lin, seal, tables):
     plt.close(fig)
 
 
-def paper(out, quick=True, json_path=None):
-    import jax
+PAPER_WS_DESIGN2 = 7727.4  # Table 2, internal damping, k = 1.5e7 N/m (rad/s)
 
-    import rotorjax as rj
-    from ._paper_figures import response_figures
-    from ._paper_seal import seal_geometry_figure
 
+def onset_band_record(recompute=False, quick=True):
+    """The prediction band of w_s at k = 1.5e7 (internal damping) as a dict.
+
+    Stored: ``data/onset_band.json``, written by ``benchmarks/identifiability.py
+    --write-band`` (tens of minutes: a refit of the whole calibration, then pinned
+    refits at each end). `recompute`: run `rotorjax.paper.calibration.onset_band`
+    now instead (`quick` as for the job).
+    """
+    if not recompute:
+        return load("onset_band.json")
+    from .calibration import band_record, onset_band
+
+    band, cal = onset_band(quick=quick, callback=lambda e: _progress(f"band: {e}"))
+    return band_record(band, cal, "rotorjax paper --band" + (" --quick" if quick else ""))
+
+
+def print_band(rec):
+    inside = rec["lo"] <= PAPER_WS_DESIGN2 <= rec["hi"]
+    print(f"\nw_s at k = 1.5e7 (internal damping) is a prediction, not a fit: its band over every model "
+          f"that fits Table 3 and w_s(6.5e7) as well as the calibration (cost <= {rec['threshold']:.4g}, "
+          f"the fit's {rec['cost_min']:.4g} x {1 + rec['tolerance']:g}): [{rec['lo']:.1f}, {rec['hi']:.1f}] rad/s, "
+          f"best fit {rec['value']:.1f}; the paper's {PAPER_WS_DESIGN2} is {'inside' if inside else 'OUTSIDE'} it "
+          f"({rec['message']}; {rec['source']})")
+
+
+def run(out, quick=True, json_path=None, band=False):
+    """The paper job: print Tables 2-3 against the paper's, write Figs. 2-12 into `out`.
+
+    **Arguments:** `out`: output folder (a `pathlib.Path`, created if missing);
+    `quick`: reduced sizes (fewer stiffness points and steps per period, for
+    CI); `json_path`: where to write every printed number as JSON (None: nowhere);
+    `band`: recompute the w_s(1.5e7) prediction band (`onset_band_record`)
+    instead of printing the stored one.
+
+    **Returns:** the numbers, a dict: ``table2``, ``table3``, ``band``, ``figs2_7``
+    (`response_figures`), ``fig12`` (`seal_geometry_figure`) and ``fig11``.
+    """
     t0 = time.perf_counter()
     out.mkdir(parents=True, exist_ok=True)
-    tables = rj.examples.paper_tables()
+    tables = paper_tables()
     settings = rj.ShootingSettings(steps_per_period=32 if quick else 128)
     _progress("Table 3 (15 stiffnesses, vmapped critical speeds)")
-    ks, w3, t3_rows = table3(rj, jax, tables)
+    ks, w3, t3_rows = table3(tables)
     _progress("Table 2 (eigenvalue and Floquet onset speeds)")
-    t2 = table2(rj, jax, settings, quick, ks, w3)
+    t2 = table2(settings, ks, w3)
     print_tables(t2, t3_rows, tables)
+    if band:
+        _progress("the w_s(1.5e7) prediction band (refit and pinned refits: tens of minutes)")
+    band_rec = onset_band_record(recompute=band, quick=quick)
+    print_band(band_rec)
     _progress("figure 12: onset speed vs seal length and radius (Floquet, both designs)")
-    fig12 = seal_geometry_figure(rj, out, quick, _progress, settings)
+    fig12 = seal_geometry_figure(out, quick, _progress, settings)
     ws = {r["k"]: r["ws"] for r in t2 if r["case"] == "seal and internal damping"}
     _progress("figures 2-7: orbits, spectra and Poincare maps below / above w_s (PDIM)")
-    responses = response_figures(rj, out, quick, _progress, ws)
+    responses = response_figures(out, quick, _progress, ws)
     _progress("figures 8-10")
-    figures(rj, jax, out, ks, w3, tables, quick)
+    figures(out, ks, w3, tables)
     _progress("figure 11: onset speed vs k with and without the seal")
-    kk, lin, seal, status = onset_sweep(rj, jax, settings, quick, t2)
+    kk, lin, seal, success = onset_sweep(settings, quick, t2)
     fig11(out, kk, lin, seal, tables)
-    result = dict(table2=t2, table3=t3_rows, figs2_7=responses, fig12=fig12,
+    result = dict(table2=t2, table3=t3_rows, band=band_rec, figs2_7=responses, fig12=fig12,
                   fig11=dict(k=kk.tolist(), ws_internal=lin.tolist(),
                             ws_seal=[None if not np.isfinite(v) else float(v) for v in seal],
-                            status_seal=status))
+                            success_seal=success))
     if json_path is not None:
-        from ._paper_figures import _json_safe
-
-        json_path.write_text(json.dumps(_json_safe(result), indent=1))
+        json_path.write_text(json.dumps(json_safe(result), indent=1))
     _progress(f"done in {time.perf_counter() - t0:.0f} s; figures in {out}/")
     return result

@@ -1,0 +1,22 @@
+"""The paper's data shipped beside the study: ``rotorjax/paper/data/*.json``.
+
+- ``paper_tables.json``: Tables 1-3 of Bai, Xu & Wang, transcribed (a copy of
+  the project's ``shared/paper/tables.json``).
+- ``turbopump.json``: the turbopump's unpublished data (geometry, material,
+  disks, damping and seal factors), calibrated by
+  ``benchmarks/calibrate_turbopump.py`` (see its ``"source"`` entry).
+"""
+
+import json
+from importlib import resources
+
+
+def load(name):
+    """The shipped ``rotorjax/paper/data/<name>`` (a JSON file), as a dict."""
+    with resources.files("rotorjax.paper").joinpath("data").joinpath(name).open() as f:
+        return json.load(f)
+
+
+def paper_tables():
+    """The target paper's data, transcribed: Tables 1-3 of Bai, Xu & Wang, as a dict."""
+    return load("paper_tables.json")

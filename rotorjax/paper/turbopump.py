@@ -1,0 +1,159 @@
+"""The turbopump of Bai, Xu & Wang (the target paper): its constants, the model and its seal design.
+
+Published: 10 Timoshenko elements / 11 nodes, impeller disk at node 3, turbine
+disk at node 9, bearings at nodes 4 (pump end, 6.5e7 N/m) and 7 (turbine end,
+stiffness k), external dampers 47.64, 60.05, 67.18, 68.20 N s/m at nodes 3, 5,
+7, 8 (design k = 6.5e7), eta_v = 1700 N s/m^2, eta_h = 1.5e-4; at k = 1.5e7
+the external damping is "2-3 times" and the internal damping "about 26 %".
+NOT published: the shaft geometry and material, the disk data, the seal
+pressure drop and fluid. Those are ``data/turbopump.json`` (`GEOMETRY`),
+calibrated against the paper's Table 3 by ``benchmarks/calibrate_turbopump.py``.
+
+Public rotorjax API only; `rotorjax.examples` re-exports the builders and constants.
+"""
+
+import jax.numpy as jnp
+
+import rotorjax as rj
+
+from .tables import load
+
+
+def turbopump_geometry():
+    """The turbopump's unpublished data, the calibrated set shipped in
+    ``rotorjax/paper/data/turbopump.json`` (see its ``"source"`` entry), as a new dict."""
+    return load("turbopump.json")
+
+
+GEOMETRY = turbopump_geometry()
+TURBOPUMP_ELEMENTS = 10  # shaft elements (11 nodes, 44 DOF)
+TURBOPUMP_STEEL = dict(rho=7810.0, E=211e9, G_s=81.2e9)  # a geometry without "material"
+TURBOPUMP_PUMP_BEARING = 6.5e7
+TURBOPUMP_DAMPERS = {3: 47.64, 5: 60.05, 7: 67.18, 8: 68.20}
+# eta_v: the paper's 1700 N s/m^2 times the geometry's "eta_v_factor", a
+# calibration factor for the unknown distribution of internal damping (Table 2's
+# w_s at k = 6.5e7 fixes it).
+TURBOPUMP_ETA_V_PAPER = 1700.0
+TURBOPUMP_ETA_H = 1.5e-4
+# Design 2 (k = 1.5e7) relative to design 1 (k = 6.5e7), the paper's section 4:
+# external damping "2-3 times", internal damping "about 26 %".
+DESIGN_K = (1.5e7, 6.5e7)
+EXTERNAL_DAMPING_FACTOR = (GEOMETRY.get("external_damping_factor_design2", 2.5), 1.0)
+INTERNAL_DAMPING_FACTOR = (GEOMETRY.get("internal_damping_factor_design2", 0.26), 1.0)
+# Width of the quadratic knees of `design_factor`, in units of the design interval.
+DAMPING_KNEE = 0.1
+
+# Seal (paper Table 1) and the fluid, which the paper leaves unspecified: nu =
+# 1.093e-6 m^2/s (Table 1) is water near 17 C, so rho = 1000 kg/m^3 is assumed;
+# the pressure drop and inlet loss are assumptions too (calibrated, `GEOMETRY`).
+SEAL_NODE = 3
+SEAL_LENGTH = 0.021
+SEAL_RADIUS = 0.0453
+SEAL_CLEARANCE = 0.15e-3
+SEAL_TAU0, SEAL_B, SEAL_N = 0.49, 0.5, 2.5
+SEAL_NU = 1.093e-6
+SEAL_RHO = 1000.0
+SEAL_DP = GEOMETRY.get("seal", {}).get("dP", 3.0e6)
+SEAL_Z = GEOMETRY.get("seal", {}).get("z", 0.1)
+UNBALANCE_ECCENTRICITY = 0.01e-3  # m, the pump-end (impeller) disk
+# The seal design box: 10..40 mm around the paper's 21 mm; the paper's Fig. 12 radii 30..60 mm.
+SEAL_LENGTH_BOUNDS = (0.010, 0.040)
+SEAL_RADIUS_BOUNDS = (0.030, 0.060)
+
+
+def design_factor(k, values):
+    """Damping factor at stiffness `k`: the paper measured the damping only at
+    its two designs (k = 1.5e7 and 6.5e7 N/m), so it is linear in k between
+    them and held beyond them (the paper's reading: damping "determined
+    according to the test data"), with a quadratic knee of width
+    `DAMPING_KNEE` (in units of the design interval) just outside each design
+    so that the factor, and every derivative with respect to k, is continuous:
+    exact and linear on [1.5e7, 6.5e7], constant beyond the knees, where it is
+    off the design value by half the knee (2.5 % of the span between the two
+    designs' factors)."""
+    (k1, k2), (f1, f2) = DESIGN_K, values
+    t = (k - k1) / (k2 - k1)
+    d = DAMPING_KNEE
+    lo = jnp.where(t < -d, -d / 2, t + t**2 / (2 * d))
+    hi = jnp.where(t > 1 + d, 1 + d / 2, t - (t - 1) ** 2 / (2 * d))
+    s = jnp.where(t < 0, lo, jnp.where(t > 1, hi, t))
+    return f1 + (f2 - f1) * s
+
+
+def turbopump_seal(seal_length=SEAL_LENGTH, seal_radius=SEAL_RADIUS, dP=SEAL_DP, z=SEAL_Z):
+    """The paper's impeller seal at node 3: Muszynska law with Black-Childs
+    coefficients at the analysis speed; the clearance scales with the radius
+    (constant clearance/radius ratio, as in the paper's Fig. 12 study)."""
+    c = SEAL_CLEARANCE * seal_radius / SEAL_RADIUS
+    return rj.BlackChildsSeal(SEAL_NODE, seal_length, seal_radius, c, dP, SEAL_RHO, SEAL_NU,
+                              z=z, tau0=SEAL_TAU0, b=SEAL_B, n_exp=SEAL_N, tag="impeller seal")
+
+
+def turbopump_unbalance(geometry=None):
+    """The paper's unbalance: 0.01 mm mass eccentricity of the impeller disk
+    (of `geometry`, as in `turbopump`)."""
+    g = GEOMETRY if geometry is None else geometry
+    return [rj.Unbalance(3, g["impeller"]["m"] * UNBALANCE_ECCENTRICITY, 0.0)]
+
+
+def turbopump(k=6.5e7, seal=False, seal_length=SEAL_LENGTH, seal_radius=SEAL_RADIUS, dP=None,
+              geometry=None):
+    """The turbopump rotor of the paper at turbine-end support stiffness `k` (N/m).
+
+    44 DOF (11 nodes); disks at nodes 3 (impeller) and 9 (turbine); bearings at
+    node 4 (6.5e7 N/m) and node 7 (`k`); external dampers at nodes 3, 5, 7, 8
+    and internal damping scaled between the paper's two designs (k = 6.5e7 and
+    1.5e7): linear in `k` between them, held beyond them (`design_factor`).
+    With ``seal=True`` the impeller seal
+    (`turbopump_seal`) acts at node 3. `k`, `seal_length`, `seal_radius` and
+    `dP` may be traced (jit, grad, vmap).
+
+    `geometry`: the unpublished data, a dict in the format of the shipped
+    ``rotorjax/paper/data/turbopump.json`` (``lengths``, ``diameters``, ``impeller``
+    and ``turbine`` {m, Id, Ip}, ``material`` {rho, E, G_s}, ``eta_v_factor``,
+    ``seal`` {dP, z}); None is the calibrated, shipped set (`GEOMETRY`). Its
+    values may be traced too (the calibration differentiates through them).
+    `dP` (Pa) overrides the geometry's seal pressure drop.
+    """
+    g = GEOMETRY if geometry is None else geometry
+    lengths, diameters = g["lengths"], g["diameters"]
+    if len(lengths) != TURBOPUMP_ELEMENTS or len(diameters) != TURBOPUMP_ELEMENTS:
+        raise ValueError(f"turbopump: geometry has {len(lengths)} lengths and {len(diameters)} diameters; "
+                         f"the turbopump model has {TURBOPUMP_ELEMENTS} elements: give one of each per element")
+    mat = rj.Material(**g.get("material", TURBOPUMP_STEEL), name="turbopump shaft")
+    eta_v = TURBOPUMP_ETA_V_PAPER * g.get("eta_v_factor", 1.0)
+    seal_data = g.get("seal", {})
+    dP = seal_data.get("dP", SEAL_DP) if dP is None else dP
+    fi = design_factor(k, INTERNAL_DAMPING_FACTOR)
+    fe = design_factor(k, EXTERNAL_DAMPING_FACTOR)
+    shaft = [rj.ShaftElement(L, 0.0, d, mat, eta_v=eta_v * fi, eta_h=TURBOPUMP_ETA_H * fi)
+             for L, d in zip(lengths, diameters)]
+    disks = [rj.DiskElement(3, **g["impeller"], tag="impeller"),
+             rj.DiskElement(9, **g["turbine"], tag="turbine")]
+    bearings = [rj.BearingElement(4, kxx=TURBOPUMP_PUMP_BEARING, cxx=0.0, tag="pump bearing"),
+                rj.BearingElement(7, kxx=jnp.asarray(k, dtype=float), cxx=0.0, tag="turbine bearing")]
+    dampers = [rj.BearingElement(n, kxx=0.0, cxx=c * fe, tag=f"damper {n}") for n, c in TURBOPUMP_DAMPERS.items()]
+    seals = [turbopump_seal(seal_length, seal_radius, dP, seal_data.get("z", SEAL_Z))] if seal else []
+    return rj.Rotor(shaft, disks, bearings + dampers, seals)
+
+
+def turbopump_seal_rotor(L, R, k):
+    """The paper's turbopump at support stiffness `k` (N/m) with its impeller seal of
+    length `L` and radius `R` (m), clearance scaled with the radius (paper Fig. 12):
+    the rotor builder of `turbopump_seal_problem`."""
+    return turbopump(k, seal=True, seal_length=L, seal_radius=R)
+
+
+def turbopump_seal_problem(onset, *, leakage_limit, operating_speed, stiffnesses=(TURBOPUMP_PUMP_BEARING,),
+                           length_bounds=SEAL_LENGTH_BOUNDS, radius_bounds=SEAL_RADIUS_BOUNDS, **kwargs):
+    """The paper's seal design problem: `rotorjax.SealDesignProblem` of the turbopump's
+    impeller seal (`turbopump_seal_rotor`).
+
+    **Arguments:** as `SealDesignProblem` without `build`; the defaults are the
+    paper's: design 1's support stiffness 6.5e7 N/m, lengths 10..40 mm around
+    Table 1's 21 mm, Fig. 12's radii 30..60 mm. `kwargs` (`softmin_width`) go
+    to `SealDesignProblem`.
+    """
+    return rj.SealDesignProblem(turbopump_seal_rotor, onset, leakage_limit=leakage_limit,
+                                operating_speed=operating_speed, stiffnesses=stiffnesses,
+                                length_bounds=length_bounds, radius_bounds=radius_bounds, **kwargs)
