@@ -12,8 +12,8 @@ nonlinear dynamic characteristics and stability of a turbopump rotor system"
 - Table 2, "internal damping" row at k = 6.5e7 N/m: linear onset speed of
   instability w_s = 3666.1 rad/s (no seal).
 
-The paper values are `examples.paper_tables()` (``rotorjax/data/paper_tables.json``, a copy of
-``../shared/paper/tables.json``). The model is ``rotorjax/data/turbopump.json``
+The paper values are `examples.paper_tables()` (``rotorjax/paper/data/paper_tables.json``, a copy of
+``../shared/paper/tables.json``). The model is ``rotorjax/paper/data/turbopump.json``
 as written by ``benchmarks/calibrate_turbopump.py``, which fits the geometry to
 Table 3 and the internal-damping level to w_s; these tests pin that the shipped
 file reproduces them.
@@ -77,7 +77,7 @@ def _assert_table3(geometry):
 
 
 def test_table3_critical_speeds_with_seal():
-    _assert_table3(ex._GEOMETRY)
+    _assert_table3(ex.GEOMETRY)
 
 
 def test_design2_prediction_not_identified():
@@ -104,7 +104,7 @@ def test_design2_prediction_not_identified():
 def test_turbopump_geometry_argument_is_the_shipped_default():
     """`turbopump(geometry=...)` with the shipped data is the default model."""
     a = rj.assemble(ex.turbopump(1.5e7, seal=True), 4000.0)
-    b = rj.assemble(ex.turbopump(1.5e7, seal=True, geometry=json.loads(json.dumps(ex._GEOMETRY))), 4000.0)
+    b = rj.assemble(ex.turbopump(1.5e7, seal=True, geometry=json.loads(json.dumps(ex.GEOMETRY))), 4000.0)
     for x, y in zip(jax.tree_util.tree_leaves(a), jax.tree_util.tree_leaves(b)):
         np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
 
@@ -139,7 +139,7 @@ def test_paper_conclusions_onset_vs_support_stiffness():
 def test_design_damping_factor_is_smooth_and_exact_at_the_designs():
     """The damping factors equal the paper's values at both designs and are
     continuously differentiable in k there (central vs one-sided slopes)."""
-    f = lambda k: ex._design_factor(k, (2.5, 1.0))
+    f = lambda k: ex.design_factor(k, (2.5, 1.0))
     np.testing.assert_allclose([float(f(1.5e7)), float(f(6.5e7))], [2.5, 1.0], rtol=1e-15)
     for k in (1.5e7, 6.5e7, 1.5e7 - 5e6, 6.5e7 + 5e6):
         g = float(jax.grad(f)(k))
@@ -151,6 +151,6 @@ def test_design_damping_factor_is_smooth_and_exact_at_the_designs():
 
 
 def test_turbopump_geometry_with_wrong_element_count_is_refused():
-    g = dict(ex._GEOMETRY, lengths=ex._GEOMETRY["lengths"][:9])
+    g = dict(ex.GEOMETRY, lengths=ex.GEOMETRY["lengths"][:9])
     with pytest.raises(ValueError, match="9 lengths"):
         ex.turbopump(geometry=g)
