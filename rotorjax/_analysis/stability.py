@@ -5,8 +5,15 @@ import jax
 import jax.numpy as jnp
 from jax import Array
 
+from .. import _bracket
 from .._compile import compiled
-from .modal import modal_core
+from .._implicit import implicit_root, implicit_scalar_root
+from .._results import RESULTS, is_successful, messages, throw_if_failed
+from .._assembly import assemble
+from .._checks import check_count, check_hysteretic, check_num_modes, check_speed_range
+from .._results import where
+from .eigen import pencil_vectors
+from .modal import _normalise, _order, forward_projector, modal_core, state_matrix, whirl_measures
 
 # A Newton correction larger than this (relative) after the bisection
 # means the growth rate jumps through zero instead of crossing it smoothly.
@@ -14,37 +21,32 @@ SMOOTH_CROSSING_RTOL = 1e-6
 # Bisection stops when the bracket is this narrow (relative): 100x inside
 # SMOOTH_CROSSING_RTOL, so the final Newton correction is applied and exact.
 BRACKET_RTOL = 1e-8
-# Status codes of `StabilityThresholdResults.status`.
-STABLE_IN_RANGE, UNSTABLE_AT_START = 1, 2
-MESSAGES = {
-    0: "success",
-    STABLE_IN_RANGE: "no instability in speed_range: every mode is stable up to its upper end; "
-                     "widen speed_range if a threshold is expected",
-    UNSTABLE_AT_START: "already unstable at the lower end of speed_range; lower its start",
-}
 
 
 class StabilityThresholdResults(eqx.Module):
     """Linear onset speed of instability.
 
     - `speed`: onset speed, rad/s (``inf`` if stable throughout the range,
-      the lower bound if unstable there; see `status`).
+      the lower bound if unstable there; see `result`).
     - `whirl_frequency`: damped frequency of the mode that loses stability, rad/s.
     - `whirl`: its whirl code (+1 forward, -1 backward, 0 mixed).
-    - `status`: 0 success, 1 stable in the whole range, 2 unstable at its start.
+    - `result`: a `RESULTS` item: `RESULTS.successful`, `RESULTS.stable_in_range`
+      or `RESULTS.unstable_at_start`; `success` and `message()` read it.
     """
 
     speed: Array
     whirl_frequency: Array
     whirl: Array
-    status: Array
+    result: RESULTS
 
     @property
     def success(self):
-        return self.status == 0
+        """True where a threshold was found (bool array)."""
+        return is_successful(self.result)
 
     def message(self):
-        return MESSAGES[int(self.status)]
+        """What happened and what to change (str; a list for a batched result)."""
+        return messages(self.result)
 
 
 def growth_rate(rotor, speed, num_modes, hysteretic):
@@ -59,22 +61,19 @@ def _threshold(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections):
     rate = lambda w: growth_rate(rotor, w, num_modes, hysteretic)[0]
     grid = jnp.linspace(lo, hi, n_grid)
     g = jax.vmap(rate)(grid)
-    up = (g[:-1] < 0) & (g[1:] >= 0)
-    i = jnp.argmax(up)
+    i, crossed = _bracket.first_crossing(g)
 
     def bisect(c):
         a, b, k = c
-        m = 0.5 * (a + b)
-        neg = rate(m) < 0
-        return jnp.where(neg, m, a), jnp.where(neg, b, m), k + 1
+        return *_bracket.bisect(a, b, rate(_bracket.midpoint(a, b)) < 0), k + 1
 
     # Bisection until the bracket is BRACKET_RTOL narrow (then the implicit-function
     # correction of a smooth crossing is exact to round-off), or `bisections` steps.
     narrow = lambda c: (c[1] - c[0]) <= BRACKET_RTOL * jnp.abs(c[1])
     a, b, _ = jax.lax.while_loop(lambda c: (c[2] < bisections) & ~narrow(c), bisect,
                                  (grid[i], grid[i + 1], 0))
-    status = jnp.where(g[0] >= 0, UNSTABLE_AT_START, jnp.where(jnp.any(up), 0, STABLE_IN_RANGE))
-    return a, b, status
+    result = _bracket.crossing_result(g[0] >= 0, crossed, RESULTS.stable_in_range)
+    return a, b, result
 
 
 def stability_threshold(rotor, speed_range, n_grid=64, num_modes=None, hysteretic="rotating_frame",
@@ -86,8 +85,8 @@ def stability_threshold(rotor, speed_range, n_grid=64, num_modes=None, hystereti
     then refined by bisection to a relative width of `BRACKET_RTOL` (1e-8) and,
     at a smooth crossing, one Newton correction (exact to round-off).
     Gradients with respect to the model come from the implicit function
-    theorem on ``Re lambda_j(w, p) = 0`` for the critical mode ``j``:
-    ``dw/dp = -(dRe/dp) / (dRe/dw)``.
+    theorem on ``Re lambda_j(w, p) = 0`` for the critical mode ``j``
+    (`rotorjax._implicit.implicit_root`): ``dw/dp = -(dRe/dp) / (dRe/dw)``.
 
     Spurious instabilities of high-order FE modes are excluded on physical
     grounds, not by a cutoff: with the default ``hysteretic="rotating_frame"``
@@ -101,46 +100,317 @@ def stability_threshold(rotor, speed_range, n_grid=64, num_modes=None, hystereti
     - `speed_range`: ``(lo, hi)``, rad/s.
     - `n_grid`: bracketing grid size (static).
     - `num_modes`: modes examined; default all of them (``ndof``).
-    - `hysteretic`: policy as in `modal`.
+    - `hysteretic`: policy as in `modal`; the default ``"rotating_frame"`` is the package's
+      policy (`rotorjax._analysis.modal`): forward modes faster than the spin are damped by
+      ``eta_h``, as they are physically.
     - `bisections`: most bisection steps after bracketing (they stop earlier,
       at a bracket of relative width 1e-8).
-    - `throw`: raise `RuntimeError` when no crossing is bracketed (only when
-      called outside jit/vmap; use ``throw=False`` there and read `status`).
+    - `throw`: raise `RuntimeError` when no crossing is bracketed, inside
+      `jax.jit` too. Under `jax.vmap` one failing lane raises for the whole
+      batch: pass ``throw=False`` there and inspect `result` per lane.
 
     **Returns:** `StabilityThresholdResults`.
     """
+    check_speed_range(speed_range, "stability_threshold", positive=False)
+    check_count(n_grid, "stability_threshold", "n_grid", 2)
+    if num_modes is not None:
+        check_num_modes(num_modes, rotor, "stability_threshold")
+    check_hysteretic(hysteretic, "stability_threshold")
     num_modes = rotor.ndof if num_modes is None else num_modes
     lo, hi = (jnp.asarray(v, dtype=float) for v in speed_range)
     res = _threshold_jit(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections)
-    if throw and not isinstance(res.status, jax.core.Tracer) and int(res.status) != 0:
-        raise RuntimeError(f"stability_threshold on speed_range=({float(lo)}, {float(hi)}) rad/s: "
-                           + res.message())
-    return res
+    return throw_if_failed(res, res.result, throw, lambda: (
+        f"stability_threshold on speed_range=({float(lo)}, {float(hi)}) rad/s: " + res.message()))
+
+
+def _critical_growth(w, params):
+    """``Re lambda_j(w)`` of the critical mode ``j`` (carried as a float in `params`, so that the
+    residual closes over no traced value)."""
+    rotor, j, num_modes, hysteretic = params
+    return modal_core(rotor, w, num_modes, hysteretic).evalues.real[j.astype(int)]
 
 
 @compiled
 def _threshold_jit(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections):
     stopped = jax.lax.stop_gradient(rotor)
-    a, b, status = _threshold(stopped, jax.lax.stop_gradient(lo), jax.lax.stop_gradient(hi),
+    a, b, result = _threshold(stopped, jax.lax.stop_gradient(lo), jax.lax.stop_gradient(hi),
                               n_grid, num_modes, hysteretic, bisections)
     w_star = jax.lax.stop_gradient(0.5 * (a + b))
     # The critical mode is read at the unstable end of the final bracket: where
     # the growth rate jumps (not a smooth crossing) the midpoint may be stable.
     _, res, j = growth_rate(stopped, jax.lax.stop_gradient(b), num_modes, hysteretic)
+    j = jnp.asarray(j, float)
 
-    def re_j(r, w):
-        return modal_core(r, w, num_modes, hysteretic).evalues.real[j]
+    # One Newton correction on stopped values, and the implicit function theorem at the
+    # bracket's midpoint (`implicit_root`, the slope stopped). It is applied only at a smooth
+    # crossing (the correction is round-off small); where the growth rate jumps through zero
+    # (e.g. the hysteretic term changing sign at a critical speed) the onset is the jump
+    # itself and the bisection value is returned, without a gradient (the slope is set
+    # infinite there, so reverse mode gets 0, not 0 / slope).
+    val, slope = jax.jvp(lambda w: _critical_growth(w, (stopped, j, num_modes, hysteretic)),
+                         (w_star,), (jnp.ones_like(w_star),))
+    delta = val / slope
+    smooth = jnp.abs(delta) <= SMOOTH_CROSSING_RTOL * w_star
+    # implicit_scalar_root: its rule is a dot product with a separately compiled gradient of
+    # the growth rate, so reverse mode through a vmapped threshold needs no transpose of the
+    # eigen-solve's forward derivative (implicit_root's jvp-based rule cannot be transposed
+    # through the stop_gradient calls of a Black-Childs seal under vmap).
+    root = implicit_scalar_root(_critical_growth, w_star, jnp.where(smooth, slope, jnp.inf),
+                                (rotor, j, num_modes, hysteretic))
+    speed = jnp.where(smooth, root - delta, w_star)
+    ok = is_successful(result)
+    speed = jnp.where(ok, speed, jnp.where(result == RESULTS.unstable_at_start, lo, jnp.inf))
+    return StabilityThresholdResults(speed=speed, whirl_frequency=res.wd[j.astype(int)],
+                                     whirl=res.whirl[j.astype(int)], result=result)
 
-    # Implicit function theorem: one Newton correction with a stopped slope. It
-    # is applied only at a smooth crossing (the correction is round-off small);
-    # where the growth rate jumps through zero (e.g. the hysteretic term
-    # changing sign at a critical speed) the onset is the jump itself and the
-    # bisection value is returned, without a gradient.
-    val, slope = jax.jvp(lambda w: re_j(rotor, w), (w_star,), (1.0,))
-    delta = val / jax.lax.stop_gradient(slope)
-    smooth = jnp.abs(jax.lax.stop_gradient(delta)) <= SMOOTH_CROSSING_RTOL * w_star
-    speed = w_star - jnp.where(smooth, delta, 0.0)
-    ok = status == 0
-    speed = jnp.where(ok, speed, jnp.where(status == UNSTABLE_AT_START, lo, jnp.inf))
-    return StabilityThresholdResults(speed=speed, whirl_frequency=res.wd[j], whirl=res.whirl[j],
-                                     status=status)
+
+# ---- the fixed-step formulation for batches (stability_threshold_batch) ------------------------
+#
+# Every lane of a `jax.vmap` does the same work: a coarse grid of eigenvalue-only solves
+# (LAPACK ``geev`` without vectors), then `max_iter` safeguarded Newton steps on the critical
+# mode's ``Re lambda(w) = 0`` in a `fori_loop` (a fixed trip count), each tracking that one
+# eigenpair on the quadratic pencil by a bordered Newton solve (an LU of size ndof + 1, no
+# eigen-solve), then one eigenvalue-only solve at the root that certifies it.
+
+# Bordered-Newton corrections of the tracked eigenpair per speed step.
+EIGEN_CORRECTIONS = 2
+# The tracked eigenpair counts as converged when ``|P(lambda) v| <= EIGEN_RESIDUAL_RTOL |P| |v|``
+# (``|P| = |lambda|^2 |M| + |lambda| |D| + |K|``, max-abs norms); round-off gives ~1e-15.
+EIGEN_RESIDUAL_RTOL = 1e-10
+# The tracked eigenvalue must be one of the root's eigenvalues to this relative distance.
+EIGEN_MATCH_RTOL = 1e-6
+
+
+class _Track(eqx.Module):
+    """The state of the Newton steps: the speed, the tracked eigenpair and the bracket."""
+
+    w: Array  # the speed of the next evaluation
+    lam: Array  # the tracked eigenvalue, predicted at `w`
+    v: Array  # (ndof,) its right vector (complex), largest entry of modulus 1
+    a: Array
+    b: Array
+    ga: Array
+    gb: Array
+    side: Array  # which end the last step replaced (-1 a, +1 b, 0 none)
+    root: Array  # the last Newton-corrected root estimate
+    slope: Array  # d Re(lambda) / dw there
+    lam_root: Array  # the eigenvalue extrapolated to `root`
+    y: Array  # (ndof,) left vector, normalised y^H P'(lambda) v = 1
+    g0: Array  # the growth rate of the first evaluation (at the grid's unstable end)
+    converged: Array
+
+
+def _pencil_sign(rotor, hysteretic):
+    """The hysteretic sign of the pencil that the grid solves (static), and whether the
+    rotating-frame shift applies (the constant form, ``s = -1``, is then solved and shifted)."""
+    shifted = hysteretic == "rotating_frame" and rotor.has_hysteretic_damping
+    sign = 0.0 if hysteretic == "none" or not rotor.has_hysteretic_damping else -1.0
+    return sign, shifted
+
+
+def _pencil(rotor, w, sign):
+    """``(M, D, K)`` at speed `w` (the stiffness with hysteretic sign `sign`)."""
+    sm = assemble(rotor, w)
+    return sm.M, sm.damping(), sm.stiffness(sign)
+
+
+def _grid_spectrum(rotor, w, sign, num_modes):
+    """``(lam, valid)``: every eigenvalue (2 ndof,) at `w`, no vectors, and which are the
+    `num_modes` oscillatory modes that `modal` keeps."""
+    M, D, K = _pencil(rotor, w, sign)
+    lam = jnp.linalg.eigvals(state_matrix(M, D, K))
+    order, valid = _order(lam, num_modes)
+    return lam, jnp.zeros(lam.shape, bool).at[order].set(valid)
+
+
+def _bordered(P, dP, v, lam, u):
+    """The LU of the bordered Jacobian ``[[P, P' v], [u^T, 0]]`` of ``(P(lam) v, u^T v - 1)``."""
+    n = v.shape[0]
+    J = jnp.zeros((n + 1, n + 1), P.dtype).at[:n, :n].set(P).at[:n, n].set(dP @ v).at[n, :n].set(u)
+    return jax.scipy.linalg.lu_factor(J)
+
+
+def _correct(M, D, K, lam, v):
+    """`EIGEN_CORRECTIONS` bordered Newton steps on ``(lam, v)``, then the left vector ``y``
+    (``y^H P(lam) = 0``, ``y^H P'(lam) v = 1``) from the last factorisation, and the relative
+    residual."""
+    n = v.shape[0]
+    u = jnp.conj(v) / jnp.vdot(v, v)  # u^T v = 1
+    for _ in range(EIGEN_CORRECTIONS):
+        P, dP = lam**2 * M + lam * D + K, 2 * lam * M + D
+        lu = _bordered(P, dP, v, lam, u)
+        step = jax.scipy.linalg.lu_solve(lu, -jnp.concatenate([P @ v, (u @ v - 1)[None]]))
+        v, lam = v + step[:n], lam + step[n]
+    z = jax.scipy.linalg.lu_solve(lu, jnp.zeros(n + 1, v.dtype).at[n].set(1.0), trans=2)
+    y = z[:n] / jnp.conj(jnp.vdot(z[:n], (2 * lam * M + D) @ v))
+    scale = jnp.max(jnp.abs(v))
+    size = jnp.abs(lam) ** 2 * jnp.max(jnp.abs(M)) + jnp.abs(lam) * jnp.max(jnp.abs(D)) + jnp.max(jnp.abs(K))
+    residual = jnp.max(jnp.abs((lam**2 * M + lam * D + K) @ v)) / (size * scale)
+    return lam, v / scale, y * scale, residual
+
+
+def _rotating_shift(rotor, M, v, y, lam, w):
+    """The rotating-frame shift of the tracked mode, ``2 w2^H M^-1 K_h P_f v`` for a mode
+    whirling faster than the spin (``w2^H = y^H M``; see `modal._fast_forward_shift`), with
+    `modal`'s first derivative (vectors and `M` held, ``M(p)^-1 K_h(p)`` differentiated)."""
+    sm = assemble(rotor, w)
+    B = jnp.linalg.solve(sm.M, sm.K_h).astype(complex) @ forward_projector(rotor.ndof // 4)
+    return jnp.where(lam.imag > w, 2 * (jnp.conj(y) @ M) @ B @ v, 0.0)
+
+
+def _shift_operator(rotor, shifted):
+    """``K_h P_f`` (speed-independent): the shift's value is ``2 y^H K_h P_f v``, no solve."""
+    if not shifted:
+        return None
+    return assemble(rotor, 0.0).K_h.astype(complex) @ forward_projector(rotor.ndof // 4)
+
+
+def _newton_step(rotor, sign, KhPf, rtol, c):
+    """Evaluate the tracked mode at ``c.w`` and take one safeguarded Newton step on its growth
+    rate; a converged lane keeps its state."""
+    (M, D, K), (dM, dD, dK) = jax.jvp(lambda w: _pencil(rotor, w, sign), (c.w,), (jnp.ones_like(c.w),))
+    lam, v, y, residual = _correct(M, D, K, c.lam, c.v)
+    dlam = -jnp.conj(y) @ ((lam**2 * dM + lam * dD + dK) @ v)  # d lambda / dw (perturbation formula)
+    g = lam.real if KhPf is None else (lam + jnp.where(lam.imag > c.w, 2 * jnp.conj(y) @ (KhPf @ v), 0.0)).real
+    slope = dlam.real
+    delta = g / slope
+    first = c.side == 0
+    a, b, ga, gb, side = _bracket.illinois_update(c.a, c.b, c.ga, c.gb, c.side, c.w, g, g < 0)
+    w_next = _bracket.safeguarded(c.w - delta, a, b, ga, gb)
+    converged = (jnp.abs(delta) <= rtol * jnp.abs(c.w)) & (residual <= EIGEN_RESIDUAL_RTOL)
+    new = _Track(w=w_next, lam=lam + dlam * (w_next - c.w), v=v, a=a, b=b, ga=ga, gb=gb,
+                 side=side, root=c.w - delta, slope=slope,
+                 lam_root=lam - dlam * delta, y=y, g0=jnp.where(first, g, c.g0), converged=converged)
+    return jax.tree_util.tree_map(lambda old, nw: jnp.where(c.converged, old, nw), c, new)
+
+
+def _batch_search(rotor, lo, hi, n_grid, num_modes, hysteretic, max_iter, rtol):
+    """The fixed-step search on stopped values: ``(StabilityThresholdResults, tracked state)``."""
+    sign, shifted = _pencil_sign(rotor, hysteretic)
+    grid = jnp.linspace(lo, hi, n_grid)
+    lam, valid = jax.vmap(lambda w: _grid_spectrum(rotor, w, sign, num_modes))(grid)
+    growth = jnp.max(jnp.where(valid, lam.real, -jnp.inf), axis=1)
+    # The first grid speed with a non-negative growth rate, its critical eigenvalue, and the
+    # bracket below it (with the rotating-frame shift, the constant form's growth rate bounds it
+    # from above, so a stable grid speed is stable; `_certify` checks the unstable end).
+    i = jnp.argmax(growth >= 0)
+    unstable = jnp.any(growth >= 0)
+    lam_b = lam[i, jnp.argmax(jnp.where(valid[i], lam[i].real, -jnp.inf))]
+    b = grid[i]
+    a = jnp.where(i > 0, grid[jnp.maximum(i - 1, 0)], b)
+    M, D, K = _pencil(rotor, b, sign)
+    v = pencil_vectors(M, D, K, lam_b[None])[0]
+    nan = jnp.full((), jnp.nan)
+    init = _Track(w=b, lam=lam_b, v=v, a=a, b=b, ga=growth[jnp.maximum(i - 1, 0)], gb=growth[i],
+                  side=jnp.asarray(0), root=nan, slope=nan, lam_root=jnp.asarray(nan + 0j),
+                  y=jnp.zeros_like(v), g0=nan, converged=jnp.asarray(False))
+    KhPf = _shift_operator(rotor, shifted)
+    c = jax.lax.fori_loop(0, max_iter, lambda _, c: _newton_step(rotor, sign, KhPf, rtol, c), init)
+    result = _certify(rotor, c, i, unstable, sign, num_modes)
+    return result, c, init
+
+
+def _certify(rotor, c, i, unstable, sign, num_modes):
+    """The `RESULTS` item of the search. A root counts only if the steps converged inside the
+    grid's bracket, the tracked eigenvalue is one of the root's eigenvalues (an eigenvalue-only
+    solve there) and every other kept mode is stable there: else the lane is marked failed
+    (`RESULTS.threshold_unconfirmed`), never returned as a threshold."""
+    lam, valid = _grid_spectrum(rotor, jnp.where(jnp.isfinite(c.root), c.root, c.b), sign, num_modes)
+    k = jnp.argmin(jnp.abs(lam - c.lam_root))
+    matched = jnp.abs(lam[k] - c.lam_root) <= EIGEN_MATCH_RTOL * jnp.abs(c.lam_root)
+    others_stable = jnp.all(jnp.where(valid & (jnp.arange(lam.shape[0]) != k), lam.real < 0, True))
+    found = c.converged & (c.g0 >= 0) & matched & valid[k] & others_stable & (c.root >= c.a) & (c.root <= c.b)
+    at_start = unstable & (i == 0)
+    return where(~unstable, RESULTS.stable_in_range,
+                 where(at_start & (c.g0 >= 0), RESULTS.unstable_at_start,
+                       where(~at_start & found, RESULTS.successful, RESULTS.threshold_unconfirmed)))
+
+
+def _batch_residual(w, params):
+    """``Re lambda`` of the tracked mode to first order about its converged pair: the eigenvalue
+    perturbation formula ``-y^H P(lambda; w, p) v`` (plus the rotating-frame shift), for the
+    implicit-function derivative of the root."""
+    rotor, lam, v, y, sign, shifted = params
+    M, D, K = _pencil(rotor, w, sign)
+    r = lam - jnp.conj(y) @ ((lam**2 * M + lam * D + K) @ v)
+    if shifted:
+        M0 = jax.lax.stop_gradient(M)
+        r = r + _rotating_shift(rotor, M0, v, y, lam, w)
+    return r.real
+
+
+@compiled
+def _threshold_batch_jit(rotor, lo, hi, n_grid, num_modes, hysteretic, max_iter, rtol):
+    stopped = jax.lax.stop_gradient(rotor)
+    result, c, start = _batch_search(stopped, jax.lax.stop_gradient(lo), jax.lax.stop_gradient(hi), n_grid,
+                              num_modes, hysteretic, max_iter, rtol)
+    sign, shifted = _pencil_sign(rotor, hysteretic)
+    ok = is_successful(result)
+    # Failed lanes: finite placeholders (zero vectors, an infinite slope), so that their
+    # derivative is 0 and not NaN in a batched gradient.
+    w_star = jnp.where(ok, c.root, lo)
+    lam, v, y = (jnp.where(ok, x, jnp.zeros_like(x)) for x in (c.lam_root, c.v, c.y))
+    root = implicit_root(_batch_residual, w_star, jnp.where(ok, c.slope, jnp.inf),
+                         (rotor, lam, v, y, sign, shifted))
+    speed = jnp.where(ok, root, jnp.where(result == RESULTS.unstable_at_start, lo, jnp.inf))
+    # The critical mode: at the root, or at the grid's first unstable speed where none was found.
+    _, whirl = whirl_measures(_normalise(jnp.where(ok, c.v, start.v)[None]))
+    return StabilityThresholdResults(speed=speed, whirl_frequency=jnp.where(ok, c.lam_root, start.lam).imag,
+                                     whirl=whirl[0], result=result)
+
+
+def stability_threshold_batch(rotor, speed_range, n_grid=8, num_modes=None, hysteretic="rotating_frame",
+                              max_iter=8, rtol=1e-8, throw=True) -> StabilityThresholdResults:
+    """`stability_threshold` in a fixed amount of work: the formulation for batches of designs.
+
+    Under `jax.vmap` (a sweep over support stiffness, seal length, ...) every lane costs the
+    same and the batch costs one lane's work, where `stability_threshold`'s bisection (a
+    `while_loop`) makes every lane pay for the slowest one. The steps:
+
+    1. The growth rate ``max Re lambda`` on a coarse grid of `n_grid` speeds, from eigenvalues
+       only (LAPACK ``geev`` without vectors). With the ``"rotating_frame"`` policy and
+       hysteretic damping it is the constant form's (``s = -1``), an upper bound of the
+       rotating-frame growth rate (the two differ only for forward modes whirling faster than
+       the spin, which the shift damps): a grid speed stable in it is stable.
+    2. `max_iter` Newton steps (all of them, in every lane: a `fori_loop`) on
+       ``Re lambda_j(w) = 0`` for the critical mode ``j`` of the grid's first unstable speed,
+       safeguarded by Illinois regula falsi inside the grid's bracket. Each step tracks that
+       one eigenpair by bordered Newton corrections on the quadratic pencil (an LU of size
+       ``ndof + 1``, no eigen-solve) and takes the exact slope ``d lambda / dw`` from the
+       perturbation formula; a converged lane stops changing.
+    3. One eigenvalue-only solve at the root certifies it: the tracked eigenvalue is one of
+       the eigenvalues there and every other mode is stable.
+
+    Where the grid is fine enough for both, it gives `stability_threshold`'s root (to round-off,
+    ~1e-12 relative) and its gradient (the implicit function theorem on the critical
+    eigenvalue, `rotorjax._implicit.implicit_root`). A coarse grid can step over an instability
+    window narrower than its spacing, as any grid can: raise `n_grid` where thresholds come
+    and go. A lane whose steps did not converge to `rtol`, whose tracked mode left the grid's
+    bracket or is not the critical one at the root (another mode is unstable there), or whose
+    constant-form bound is inconclusive (the rotating-frame mode at the grid's unstable end is
+    stable) is marked `RESULTS.threshold_unconfirmed`, never returned as a threshold: rerun those
+    few with `stability_threshold`. A growth rate that jumps through zero (the hysteretic
+    term switching sign at a critical speed) does not converge either.
+
+    **Arguments:**
+
+    - `rotor`, `speed_range`, `num_modes`, `hysteretic`, `throw`: as `stability_threshold`.
+    - `n_grid`: coarse grid size (static, >= 2); each grid speed is one eigenvalue-only solve,
+      the main cost.
+    - `max_iter`: Newton steps (static; all are taken).
+    - `rtol`: the steps have converged when the Newton correction is below ``rtol * w``
+      (the last correction is applied, so the root is exact to round-off for a smooth crossing).
+
+    **Returns:** `StabilityThresholdResults`.
+    """
+    check_speed_range(speed_range, "stability_threshold_batch", positive=False)
+    check_count(n_grid, "stability_threshold_batch", "n_grid", 2)
+    check_count(max_iter, "stability_threshold_batch", "max_iter", 1)
+    if num_modes is not None:
+        check_num_modes(num_modes, rotor, "stability_threshold_batch")
+    check_hysteretic(hysteretic, "stability_threshold_batch")
+    num_modes = rotor.ndof if num_modes is None else num_modes
+    lo, hi = (jnp.asarray(v, dtype=float) for v in speed_range)
+    res = _threshold_batch_jit(rotor, lo, hi, n_grid, num_modes, hysteretic, max_iter, float(rtol))
+    return throw_if_failed(res, res.result, throw, lambda: (
+        f"stability_threshold_batch on speed_range=({float(lo)}, {float(hi)}) rad/s: " + res.message()))
