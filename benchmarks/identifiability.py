@@ -16,7 +16,11 @@ found by pinned refits. Each end model is checked with the public API.
 (`rj.prediction_profile`); ``--write`` saves those refits as
 ``tests/data/turbopump_pinned_<w>.json`` for
 `tests/test_calibration.py::test_design2_prediction_not_identified`;
-``--check`` only checks the written files.
+``--check`` only checks the written files. ``--profile-from FILE ...`` adds
+points to the stored band record (``rotorjax/paper/data/onset_band.json``, what
+`rotorjax paper` prints): a refit pinned at each model's own w_s(1.5e7), started
+from that model (the cost profile has several local minima; the band's own
+refits from the fit may not reach a far pin).
 
 Run from the repository root::
 
@@ -24,6 +28,9 @@ Run from the repository root::
     .venv/bin/python benchmarks/identifiability.py --quick    # fewer refits, a looser end
     .venv/bin/python benchmarks/identifiability.py --pins 7000 7727.4 9500 --write
     .venv/bin/python benchmarks/identifiability.py --check    # the written refits only, ~1 min
+    .venv/bin/python benchmarks/identifiability.py --quick --start tests/data/turbopump_pinned_9500.json --write-band
+    .venv/bin/python benchmarks/identifiability.py --profile-from tests/data/turbopump_pinned_7727.json \
+        tests/data/turbopump_pinned_7000.json                 # the shipped record: both, ~25 min
 """
 
 import argparse
@@ -63,6 +70,8 @@ def main():
                     help="band: refit from this geometry file (turbopump.json format) instead of the shipped model")
     ap.add_argument("--write-band", action="store_true",
                     help="write the band to rotorjax/paper/data/onset_band.json (what `rotorjax paper` prints)")
+    ap.add_argument("--profile-from", type=Path, nargs="+", default=None,
+                    help="add pinned refits started from these models to rotorjax/paper/data/onset_band.json")
     ap.add_argument("--check", action="store_true", help="no refits: check tests/data/turbopump_pinned_*.json")
     args = ap.parse_args()
     t0 = time.perf_counter()
@@ -71,6 +80,24 @@ def main():
     if args.check:
         rows += [(f"pinned {p.stem.rsplit('_', 1)[1]}", json.loads(p.read_text()))
                  for p in sorted(TEST_DATA.glob("turbopump_pinned_*.json"))]
+    elif args.profile_from:
+        path = ROOT / "rotorjax" / "paper" / "data" / "onset_band.json"
+        rec = json.loads(path.read_text())
+        points = rec.setdefault("profile_from_models", [])
+        for f in args.profile_from:
+            g = json.loads(f.read_text())
+            start = rj.calibrate(**tc.calibration_problem(start=tc.parameters(g)), max_steps=0, throw=False)
+            _, (_, pin) = tc.check(g)
+            P, cost, params = rj.prediction_profile(start, tc.design2_prediction(), [pin], pin_sigma=1e-4 * pin,
+                                                    max_steps=25, ftol=1e-6)
+            rel, _ = tc.check(tc.to_json(params[0], ""))
+            points.append(dict(model=f.name, start_cost=float(start.cost), P=float(P[0]), cost=float(cost[0]),
+                               table3_max_rel=float(np.nanmax(np.abs(rel)))))
+            print(f"{f.name}: pinned at {pin:.1f}: cost {start.cost:.4f} -> {float(cost[0]):.4f} "
+                  f"(c_min {rec['cost_min']:.4f}, threshold {rec['threshold']:.4f}), Table 3 max "
+                  f"{100 * points[-1]['table3_max_rel']:.3f} %", flush=True)
+        path.write_text(json.dumps(rec, indent=1) + "\n")
+        print(f"wrote {path.relative_to(ROOT)}")
     elif args.pins:
         cal = rj.calibrate(**tc.calibration_problem(), max_steps=30, ftol=tc.FTOL, throw=False)
         sigma = 1e-4 * float(np.mean(args.pins))  # the pin: 1e-4 relative

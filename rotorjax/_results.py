@@ -133,6 +133,11 @@ class RESULTS(eqx.Enumeration):
         "no start of the multistart least squares converged within max_steps: raise max_steps or "
         "n_starts, or check that the targets can be met inside the bounds"
     )
+    band_not_located = (
+        "an end of the prediction band was not located within max_refits: the farthest pinned refits "
+        "did not converge below the threshold, so they bound the cost profile from above only; raise "
+        "max_refits or max_steps, or refit from a model near that end (prediction_profile)"
+    )
     prediction_failed = (
         "the prediction could not be evaluated on a refitted model (its analysis failed there): read "
         "the per-model results"

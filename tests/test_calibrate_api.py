@@ -159,3 +159,20 @@ def test_invalid_inputs_are_refused():
         rj.calibrate(None, {"a": 0.0}, tg, bounds={"a": (1.0, 1.0)})
     with pytest.raises(ValueError, match="sigma > 0"):
         rj.calibrate(None, {"a": 0.0}, [rj.Target(tg[0].quantity, 1.0, 0.0)], bounds={"a": (0.0, 2.0)})
+
+
+def test_band_verdict_reads_the_record():
+    """The paper job's verdict on the paper's w_s(1.5e7) from a band record (synthetic records)."""
+    from rotorjax.paper.job import band_verdict
+
+    rec = dict(success=False, lo=6000.0, hi=12000.0, cost_min=4.0, threshold=4.4, tolerance=0.1,
+               profile_values=[9500.0, 9480.0, 6900.0], profile_costs=[4.0, 4.1, 20.0])
+    # ends not located and no refit near the value: undecided, never "inside" by the bracket
+    assert band_verdict(rec, 7727.4) == dict(inside=None, known=(9480.0, 9500.0), c_value=None)
+    rec["profile_from_models"] = [dict(P=7727.3, cost=4.55)]
+    assert band_verdict(rec, 7727.4)["inside"] is False  # its pinned refit costs more than the threshold
+    rec["profile_from_models"] = [dict(P=7727.3, cost=4.3)]
+    v = band_verdict(rec, 7727.4)
+    assert v["inside"] is True and v["known"] == (7727.3, 9500.0)
+    located = dict(rec, success=True, lo=7000.0, hi=9900.0, profile_from_models=[])
+    assert band_verdict(located, 7727.4)["inside"] is True and band_verdict(located, 6900.0)["inside"] is False

@@ -79,7 +79,7 @@ def test_unconverged_lane_is_marked_failed():
     term switching sign at the critical speed) never converges: both are failures, not values."""
     short = _batch(20.0, max_iter=1)
     assert short.result == RESULTS.threshold_unconfirmed and np.isinf(float(short.speed))
-    with pytest.raises(RuntimeError, match="did not converge"):
+    with pytest.raises(RuntimeError, match="did not confirm a crossing"):
         stability_threshold_batch(steel_jeffcott(20.0), SPEED_RANGE, max_iter=1)
     jump = stability_threshold_batch(jeffcott(eta_h=0.01, c_e=0.5 * _critical_damping(0.01)),
                                      (0.2 * J_WN, 5 * J_WN), throw=False)

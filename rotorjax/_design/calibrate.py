@@ -805,7 +805,7 @@ def prediction_band(calibration, prediction, *, tolerance=0.1, delta_chi2=0.0, r
     - `max_steps`, `ftol`: each refit's Levenberg–Marquardt settings.
     - `callback`: optional ``callback(side, P, cost)`` after each refit (side -1 or +1).
 
-    **Returns:** `PredictionBand`. `RESULTS.calibration_not_converged` when an end
+    **Returns:** `PredictionBand`. `RESULTS.band_not_located` when an end
     was not located within `max_refits` (the farthest refit is returned as that end).
     """
     if not (tolerance >= 0 and delta_chi2 >= 0 and tolerance + delta_chi2 > 0):
@@ -866,7 +866,7 @@ def prediction_band(calibration, prediction, *, tolerance=0.1, delta_chi2=0.0, r
         value=P0, lo=float(lo), hi=float(hi), lo_params=_params_dict(pr, ulo), hi_params=_params_dict(pr, uhi),
         lo_bounded=bool(blo), hi_bounded=bool(bhi), cost_min=cost_min, threshold=threshold,
         profile_values=jnp.asarray(values), profile_costs=jnp.asarray(costs), refits=refits,
-        result=RESULTS.successful if ok else RESULTS.calibration_not_converged)
+        result=RESULTS.successful if ok else RESULTS.band_not_located)
 
 
 __all__ = ["AbstractQuantity", "CalibrationResults", "CriticalSpeed", "IdentifiabilityReport", "NaturalFrequency",

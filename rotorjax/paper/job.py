@@ -181,13 +181,42 @@ def onset_band_record(recompute=False, quick=True):
     return band_record(band, cal, "rotorjax paper --band" + (" --quick" if quick else ""))
 
 
+def band_verdict(rec, value=PAPER_WS_DESIGN2):
+    """What the stored band record says of `value`: a dict with ``inside`` (True, False, or None
+    when the record cannot tell), ``known`` (the range of refits below the threshold) and the
+    cost ``c_value`` of the refit pinned nearest `value` (None if there is none)."""
+    points = list(zip(rec["profile_values"], rec["profile_costs"]))
+    points += [(q["P"], q["cost"]) for q in rec.get("profile_from_models", [])]
+    inside = [P for P, c in points if c <= rec["threshold"]]
+    near = [(abs(P - value), c) for P, c in points if abs(P - value) <= 1e-3 * value]
+    c_value = min(near)[1] if near else None
+    if rec["success"]:
+        verdict = rec["lo"] <= value <= rec["hi"]
+    elif c_value is not None:
+        verdict = c_value <= rec["threshold"]
+    else:
+        verdict = None
+    return dict(inside=verdict, known=(min(inside), max(inside)) if inside else None, c_value=c_value)
+
+
 def print_band(rec):
-    inside = rec["lo"] <= PAPER_WS_DESIGN2 <= rec["hi"]
-    print(f"\nw_s at k = 1.5e7 (internal damping) is a prediction, not a fit: its band over every model "
-          f"that fits Table 3 and w_s(6.5e7) as well as the calibration (cost <= {rec['threshold']:.4g}, "
-          f"the fit's {rec['cost_min']:.4g} x {1 + rec['tolerance']:g}): [{rec['lo']:.1f}, {rec['hi']:.1f}] rad/s, "
-          f"best fit {rec['value']:.1f}; the paper's {PAPER_WS_DESIGN2} is {'inside' if inside else 'OUTSIDE'} it "
-          f"({rec['message']}; {rec['source']})")
+    v = band_verdict(rec)
+    cmin, thr = rec["cost_min"], rec["threshold"]
+    print(f"\nw_s at k = 1.5e7 (internal damping) is a prediction, not a fit. Its band: every model that fits "
+          f"Table 3 and w_s(6.5e7) as well as the calibration (cost <= {thr:.4g} = c_min {cmin:.4g} x "
+          f"{1 + rec['tolerance']:g}; {rec['source']}):")
+    if rec["success"]:
+        print(f"  [{rec['lo']:.1f}, {rec['hi']:.1f}] rad/s, best fit {rec['value']:.1f}")
+    else:
+        known = "none" if v["known"] is None else f"[{v['known'][0]:.1f}, {v['known'][1]:.1f}]"
+        print(f"  ends not located (the farthest pinned refits stayed above the threshold: upper bounds of "
+              f"the cost profile only); refits inside it span {known} rad/s, "
+              f"best fit {rec['value']:.1f}")
+    if v["c_value"] is not None:
+        print(f"  a refit pinned at the paper's {PAPER_WS_DESIGN2} reaches cost {v['c_value']:.4g} "
+              f"= c_min x {v['c_value'] / cmin:.3f}")
+    said = {True: "inside the band", False: "OUTSIDE the band", None: "not decided by this record"}[v["inside"]]
+    print(f"  the paper's {PAPER_WS_DESIGN2} rad/s is {said}")
 
 
 def run(out, quick=True, json_path=None, band=False):
