@@ -318,3 +318,15 @@ def test_harmonic_balance_fold_gradient_equals_the_closed_form_derivative(hb_bra
     np.testing.assert_allclose(grad, fd, rtol=GRADIENT_RTOL)
     with pytest.raises(ValueError, match="pass the method"):
         bifurcation_speed(duffing_jeffcott(), unbalance(), fold)  # an HB record given to shooting
+
+
+def test_throw_raises_inside_jit(duffing):
+    # throw=True means the same inside jax.jit: the traced failure raises the RESULTS message.
+    rotor, _ = duffing
+
+    @jax.jit
+    def branch(tol):
+        return continuation(rotor, unbalance(), SPEED_RANGE, **{**BRANCH, "corrector_tol": tol, "throw": True}).speed
+
+    with pytest.raises((RuntimeError, ValueError), match="did not converge at speed_range"):
+        jax.block_until_ready(branch(0.0))
