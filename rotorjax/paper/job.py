@@ -215,7 +215,8 @@ def print_band(rec):
     if v["c_value"] is not None:
         print(f"  a refit pinned at the paper's {PAPER_WS_DESIGN2} reaches cost {v['c_value']:.4g} "
               f"= c_min x {v['c_value'] / cmin:.3f}")
-    said = {True: "inside the band", False: "OUTSIDE the band", None: "not decided by this record"}[v["inside"]]
+    said = {True: "inside the band", False: "OUTSIDE the band (its best pinned refit stays above the threshold)",
+            None: "not decided by this record"}[v["inside"]]
     print(f"  the paper's {PAPER_WS_DESIGN2} rad/s is {said}")
 
 
