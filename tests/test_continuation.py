@@ -330,3 +330,16 @@ def test_throw_raises_inside_jit(duffing):
 
     with pytest.raises((RuntimeError, ValueError), match="did not converge at speed_range"):
         jax.block_until_ready(branch(0.0))
+
+
+def test_bifurcation_speed_throw_raises_inside_jit(hb_branch):
+    # No secant iteration allowed: the fold cannot be located, and throw=True says so inside jit.
+    fold = next(b for b in hb_branch.bifurcations if b.kind == "fold")
+
+    @jax.jit
+    def speed(k3):
+        return bifurcation_speed(duffing_jeffcott(k3), unbalance(), fold, method="harmonic_balance", harmonics=1,
+                                 locate_max_iter=0, throw=True)
+
+    with pytest.raises((RuntimeError, ValueError), match=RESULTS[RESULTS.bifurcation_not_located][:40]):
+        jax.block_until_ready(speed(jnp.asarray(K3)))

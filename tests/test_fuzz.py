@@ -206,7 +206,10 @@ CORES = {"modal": ("rotorjax._analysis.modal", "_modal_jit"),
          "stability_threshold": ("rotorjax._analysis.stability", "_threshold_jit"),
          "time_response": ("rotorjax._integrate.time_response", "_build"),
          "periodic_response": ("rotorjax._periodic.shooting", "_orbit"),
-         "onset_speed": ("rotorjax._periodic.onset", "_onset")}
+         "onset_speed": ("rotorjax._periodic.onset", "_onset"),
+         "harmonic_balance": ("rotorjax._periodic.harmonic_balance", "_solve"),
+         "continuation": ("rotorjax._periodic.continuation", "_continue"),
+         "floquet": ("rotorjax._periodic.floquet", "_floquet_jit")}
 
 
 def _rejects(analysis, field, call):
@@ -340,6 +343,36 @@ def test_periodic_response_rejects_any_bad_speed(speed):
 @example(speed_range=(1.0, np.inf))
 def test_onset_speed_rejects_any_bad_range(speed_range):
     _rejects("onset_speed", "speed_range", lambda: rj.onset_speed(ROTOR, (), speed_range))
+
+
+@FUZZ
+@given(speed=bad_finite | st.just(0.0) | floats(-1e4, 0))
+@example(speed=np.nan)
+def test_harmonic_balance_rejects_any_bad_speed(speed):
+    _rejects("harmonic_balance", "speed", lambda: rj.harmonic_balance(ROTOR, speed, ()))
+
+
+@FUZZ
+@given(speed_range=bad_range)
+@example(speed_range=(1.0, np.inf))
+def test_continuation_rejects_any_bad_range(speed_range):
+    _rejects("continuation", "speed_range", lambda: rj.continuation(ROTOR, (), speed_range))
+
+
+@FUZZ
+@given(num_modes=bad_count | st.integers(2 * ROTOR.ndof + 1, 10_000))
+@example(num_modes=0)
+def test_floquet_rejects_bad_num_modes(num_modes):
+    # the check comes before the orbit is read, so no orbit is needed to test it
+    _rejects("floquet", "num_modes", lambda: rj.floquet(None, ROTOR, num_modes))
+
+
+@FUZZ
+@given(hysteretic=st.sampled_from(["Rotating_frame", "", "none ", None, 1, "constant_"]))
+def test_analyses_reject_an_unknown_hysteretic_policy(hysteretic):
+    _rejects("floquet", "hysteretic", lambda: rj.floquet(None, ROTOR, None, hysteretic))
+    _rejects("stability_threshold", "hysteretic", lambda: rj.stability_threshold(ROTOR, (1.0, 2.0), 8, None,
+                                                                                 hysteretic))
 
 
 def test_stepper_interface():

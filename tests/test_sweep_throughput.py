@@ -81,6 +81,9 @@ def test_unconverged_lane_is_marked_failed():
     assert short.result == RESULTS.threshold_unconfirmed and np.isinf(float(short.speed))
     with pytest.raises(RuntimeError, match="did not confirm a crossing"):
         stability_threshold_batch(steel_jeffcott(20.0), SPEED_RANGE, max_iter=1)
+    traced = jax.jit(lambda c: stability_threshold_batch(steel_jeffcott(c), SPEED_RANGE, max_iter=1).speed)
+    with pytest.raises((RuntimeError, ValueError), match="did not confirm a crossing"):  # inside jit too
+        jax.block_until_ready(traced(20.0))
     jump = stability_threshold_batch(jeffcott(eta_h=0.01, c_e=0.5 * _critical_damping(0.01)),
                                      (0.2 * J_WN, 5 * J_WN), throw=False)
     assert jump.result == RESULTS.threshold_unconfirmed
