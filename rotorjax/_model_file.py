@@ -114,18 +114,16 @@ parser's line). Nothing half-built is returned. `save` writes atomically (a
 temporary file in the same folder, then `os.replace`).
 """
 
-import contextlib
 import difflib
 import inspect
 import json
 import math
-import os
-import secrets
 from pathlib import Path
 
 import jax
 import numpy as np
 
+from ._files import write_atomic
 from ._elements.bearing import _NAMES as _COEFFICIENTS
 from ._elements.bearing import BearingElement
 from ._elements.disk import DiskElement
@@ -593,22 +591,6 @@ def _tables(rotor):
     return data
 
 
-def _write_atomic(path, text):
-    """Write ``text`` to a temporary file beside ``path``, then `os.replace` it there."""
-    tmp = path.with_name(f".{path.name}.{secrets.token_hex(4)}.tmp")
-    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)  # the umask applies, as for open()
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
-
-
 def save(rotor, path) -> None:
     """Write `rotor` to a model file; the suffix picks the format.
 
@@ -632,4 +614,4 @@ def save(rotor, path) -> None:
         import tomli_w
 
         text = tomli_w.dumps(data)
-    _write_atomic(path, text)
+    write_atomic(path, lambda f: f.write(text))

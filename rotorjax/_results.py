@@ -144,6 +144,25 @@ class RESULTS(eqx.Enumeration):
     )
 
 
+class AbstractResults(eqx.Module):
+    """A result object with one `result` field: `success` and `message()` read it.
+
+    Subclasses declare ``result: RESULTS`` as a field; analyses with more to say
+    (the node and time of a rub, the modes that did not converge) override `message`.
+    """
+
+    result: eqx.AbstractVar[RESULTS]
+
+    @property
+    def success(self):
+        """True where `result` is `RESULTS.successful` (a bool array, batched like it)."""
+        return is_successful(self.result)
+
+    def message(self):
+        """What happened and what to change (a str; a list for a batched result)."""
+        return messages(self.result)
+
+
 def is_successful(result):
     """Boolean array: `result` (an item of `RESULTS`, batched or not) is `RESULTS.successful`."""
     return result == RESULTS.successful

@@ -35,7 +35,6 @@ import json
 import os
 import re
 import sys
-import tempfile
 import time
 from typing import Any
 
@@ -46,6 +45,7 @@ from equinox._enum import EnumerationItem
 from jax.sharding import Mesh, NamedSharding
 from jax.sharding import PartitionSpec as P
 
+from ._files import write_atomic
 from ._results import RESULTS, from_code, messages
 
 DESIGN_AXIS = "designs"  # the name of the default mesh's one axis
@@ -323,7 +323,7 @@ def _open_checkpoint(checkpoint, stored, manifest):
     checkpoint = os.fspath(checkpoint)
     os.makedirs(checkpoint, exist_ok=True)
     if stored is None:
-        _write_atomic(os.path.join(checkpoint, MANIFEST), lambda f: f.write(json.dumps(manifest, indent=1).encode()))
+        write_atomic(os.path.join(checkpoint, MANIFEST), lambda f: f.write(json.dumps(manifest, indent=1) + "\n"))
         return
     short = lambda k, v: v[:12] + "..." if k.endswith("sha256") and isinstance(v, str) else v
     diffs = [f"{_WHAT.get(k, k)} ({k}: checkpoint {short(k, stored.get(k))!r}, this sweep {short(k, v)!r})"
@@ -338,23 +338,8 @@ def _chunk_path(checkpoint, i):
     return None if checkpoint is None else os.path.join(os.fspath(checkpoint), f"chunk_{i:06d}.npz")
 
 
-def _write_atomic(path, write):
-    """Write `path` all at once: a temporary file in its directory, synced, then `os.replace`."""
-    fd, tmp = tempfile.mkstemp(dir=os.path.dirname(path), prefix=".tmp-", suffix="-" + os.path.basename(path))
-    try:
-        with os.fdopen(fd, "wb") as f:
-            write(f)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
-
-
 def _save_chunk(path, leaves):
-    _write_atomic(path, lambda f: np.savez(f, **{f"leaf_{j:04d}": x for j, x in enumerate(leaves)}))
+    write_atomic(path, lambda f: np.savez(f, **{f"leaf_{j:04d}": x for j, x in enumerate(leaves)}), binary=True)
 
 
 def _load_chunk(path, out_leaves, size):

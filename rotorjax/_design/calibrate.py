@@ -41,7 +41,7 @@ from .._analysis.stability import stability_threshold
 from .._compile import promote
 from .._periodic.onset import onset_speed
 from .._periodic.shooting import ShootingSettings
-from .._results import RESULTS
+from .._results import RESULTS, AbstractResults
 
 # A start is clipped this far (fraction of the bound interval, in the scale
 # coordinate) inside its bounds: the sigmoid reaches a bound only at infinity.
@@ -440,7 +440,7 @@ def identifiability(jacobian, names, log_scale):
 
 
 # ---- Levenberg–Marquardt -----------------------------------------------------------------
-class StartOutcome(eqx.Module):
+class StartOutcome(AbstractResults):
     """One start of the multistart search.
 
     - `start`, `params`: the start and the fitted parameters (dicts by name).
@@ -453,13 +453,6 @@ class StartOutcome(eqx.Module):
     cost: float
     steps: int
     result: RESULTS
-
-    @property
-    def success(self):
-        return self.result == RESULTS.successful
-
-    def message(self):
-        return RESULTS[self.result]
 
 
 def _numpy(problem, u):
@@ -532,7 +525,7 @@ def _fit(problem, u0, max_steps, ftol, callback=None, extra=None):
 
 
 # ---- results -----------------------------------------------------------------------------
-class CalibrationResults(eqx.Module):
+class CalibrationResults(AbstractResults):
     """The fitted model and how well the data determine it.
 
     - `params`: the fitted parameters, a dict by name (the best start).
@@ -561,13 +554,6 @@ class CalibrationResults(eqx.Module):
     result: RESULTS
     problem: _Problem
     u: Array
-
-    @property
-    def success(self):
-        return self.result == RESULTS.successful
-
-    def message(self):
-        return RESULTS[self.result]
 
 
 def _params_dict(problem, u):
@@ -676,7 +662,7 @@ def _uniform(problem, rng):
 
 
 # ---- prediction band (profile of the cost) ---------------------------------------------
-class PredictionBand(eqx.Module):
+class PredictionBand(AbstractResults):
     """The range of a prediction over the models that fit the data as well as the best fit.
 
     - `value`: the prediction of the best fit; `lo`, `hi`: the band's ends.
@@ -705,13 +691,6 @@ class PredictionBand(eqx.Module):
     profile_costs: Array
     refits: int
     result: RESULTS
-
-    @property
-    def success(self):
-        return self.result == RESULTS.successful
-
-    def message(self):
-        return RESULTS[self.result]
 
     def contains(self, value):
         """Whether `value` lies in ``[lo, hi]``."""
