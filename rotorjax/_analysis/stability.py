@@ -8,7 +8,7 @@ from jax import Array
 from .. import _bracket
 from .._compile import compiled
 from .._implicit import implicit_root, implicit_scalar_root
-from .._results import RESULTS, is_successful, messages, throw_if_failed
+from .._results import RESULTS, AbstractResults, is_successful, throw_if_failed
 from .._assembly import assemble
 from .._checks import check_count, check_hysteretic, check_num_modes, check_speed_range
 from .._results import where
@@ -23,7 +23,7 @@ SMOOTH_CROSSING_RTOL = 1e-6
 BRACKET_RTOL = 1e-8
 
 
-class StabilityThresholdResults(eqx.Module):
+class StabilityThresholdResults(AbstractResults):
     """Linear onset speed of instability.
 
     - `speed`: onset speed, rad/s (``inf`` if stable throughout the range,
@@ -38,15 +38,6 @@ class StabilityThresholdResults(eqx.Module):
     whirl_frequency: Array
     whirl: Array
     result: RESULTS
-
-    @property
-    def success(self):
-        """True where a threshold was found (bool array)."""
-        return is_successful(self.result)
-
-    def message(self):
-        """What happened and what to change (str; a list for a batched result)."""
-        return messages(self.result)
 
 
 def growth_rate(rotor, speed, num_modes, hysteretic):

@@ -12,14 +12,14 @@ import numpy as np
 from jax import Array
 
 from .._compile import compiled
-from .._results import RESULTS, is_successful, messages
+from .._results import RESULTS, AbstractResults
 from .problem import LEAKAGE_RTOL, _evaluate, _leakage, _objective, _onsets, _radius_top, _unit
 
 # `optimise_seal` gives up (`RESULTS.max_steps`) after this many optimiser updates
 # in a row that leave the design unchanged.
 STALL_UPDATES = 10
 
-class SealDesignResults(eqx.Module):
+class SealDesignResults(AbstractResults):
     """The seal optimiser's best design and its path.
 
     - `length`, `radius`: the best design, m (the best evaluated iterate).
@@ -51,15 +51,6 @@ class SealDesignResults(eqx.Module):
     iterations: int
     result: RESULTS
     radius_top: Array
-
-    @property
-    def success(self):
-        """True where the optimiser converged (bool array)."""
-        return is_successful(self.result)
-
-    def message(self):
-        """What happened and what to change (str)."""
-        return messages(self.result)
 
 
 def default_optimiser():

@@ -58,7 +58,7 @@ from .._dofs import translation_dofs
 from .._integrate.newmark import initial_state
 from .._integrate.pdim import PDIM
 from .._integrate.time_response import integrate_saved
-from .._results import RESULTS, is_successful, messages, throw_if_failed, where
+from .._results import RESULTS, AbstractResults, is_successful, messages, throw_if_failed, where
 from .branch import AbstractBranchProblem
 from .floquet import REAL_MULTIPLIER_RTOL
 from .shooting import ShootingSettings, linear_guess, monodromy_map, period_map, _system
@@ -494,7 +494,7 @@ class Bifurcation(eqx.Module):
     speed_scale: Array
 
 
-class ContinuationResults(eqx.Module):
+class ContinuationResults(AbstractResults):
     """A branch of synchronous responses from `continuation`.
 
     The point arrays have `max_points` rows; rows ``>= n_points`` are NaN
@@ -533,15 +533,6 @@ class ContinuationResults(eqx.Module):
     @property
     def valid(self):
         return jnp.arange(self.speed.shape[0]) < self.n_points
-
-    @property
-    def success(self):
-        """True where the branch reached ``speed_range[1]`` (bool array)."""
-        return is_successful(self.result)
-
-    def message(self):
-        """What happened and what to change (str; a list for a batched result)."""
-        return messages(self.result)
 
 
 def _bifurcation_list(c, scales, m):

@@ -12,12 +12,12 @@ from .._assembly import assemble
 from .._checks import check_speed_range, concrete
 from .._compile import compiled
 from .._implicit import implicit_scalar_root
-from .._results import RESULTS, is_successful, messages, throw_if_failed, where
+from .._results import RESULTS, AbstractResults, is_successful, throw_if_failed, where
 from .floquet import whirl_frequency
 from .shooting import ShootingSettings, differentiable_orbit, linear_guess, monodromy_map, shoot_orbit
 
 
-class OnsetResults(eqx.Module):
+class OnsetResults(AbstractResults):
     """Onset speed of instability ``w_s``: the lowest speed where ``max|mu| = 1``.
 
     - `speed`: ``w_s``, rad/s (``inf`` when not bracketed, the lower end when
@@ -41,15 +41,6 @@ class OnsetResults(eqx.Module):
     iterations: Array
     grid_speeds: Array
     grid_modulus: Array
-
-    @property
-    def success(self):
-        """True where the onset speed was found (bool array)."""
-        return is_successful(self.result)
-
-    def message(self):
-        """What happened and what to change (str; a list for a batched result)."""
-        return messages(self.result)
 
 
 def _modulus(rotor, speed, unbalance, settings, y, Phi0):

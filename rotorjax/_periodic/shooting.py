@@ -33,7 +33,7 @@ from .._integrate.newmark import NewmarkState, initial_state
 from .._integrate.pdim import pdim_step_tangent
 from .._integrate.time_response import (_initial_record, _unpack, advance_guarded, integrate_period,
                                         integration_system)
-from .._results import RESULTS, is_successful, messages, throw_if_failed, where
+from .._results import RESULTS, AbstractResults, is_successful, throw_if_failed, where
 from .._tolerances import NEWTON_MAX_ITER, NEWTON_RTOL
 
 
@@ -57,7 +57,7 @@ class ShootingSettings(eqx.Module):
     newton_max_iter: int = eqx.field(static=True, default=NEWTON_MAX_ITER)
 
 
-class PeriodicResults(eqx.Module):
+class PeriodicResults(AbstractResults):
     """A synchronous periodic orbit and its Floquet multipliers.
 
     - `speed`: rad/s; `period`: s.
@@ -80,15 +80,6 @@ class PeriodicResults(eqx.Module):
     result: RESULTS
     residual: Array
     iterations: Array
-
-    @property
-    def success(self):
-        """True where the orbit converged (bool array)."""
-        return is_successful(self.result)
-
-    def message(self):
-        """What happened and what to change (str; a list for a batched result)."""
-        return messages(self.result)
 
 
 def _system(rotor, speed, unbalance, settings):
