@@ -138,10 +138,6 @@ class RESULTS(eqx.Enumeration):
         "did not converge below the threshold, so they bound the cost profile from above only; raise "
         "max_refits or max_steps, or refit from a model near that end (prediction_profile)"
     )
-    prediction_failed = (
-        "the prediction could not be evaluated on a refitted model (its analysis failed there): read "
-        "the per-model results"
-    )
 
 
 class AbstractResults(eqx.Module):

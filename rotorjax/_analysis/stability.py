@@ -67,6 +67,17 @@ def _threshold(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections):
     return a, b, result
 
 
+def _checked(rotor, speed_range, n_grid, num_modes, hysteretic, analysis):
+    """The arguments both thresholds share, checked: ``(num_modes, lo, hi)`` (default: every mode)."""
+    check_speed_range(speed_range, analysis, positive=False)
+    check_count(n_grid, analysis, "n_grid", 2)
+    if num_modes is not None:
+        check_num_modes(num_modes, rotor, analysis)
+    check_hysteretic(hysteretic, analysis)
+    lo, hi = (jnp.asarray(v, dtype=float) for v in speed_range)
+    return rotor.ndof if num_modes is None else num_modes, lo, hi
+
+
 def stability_threshold(rotor, speed_range, n_grid=64, num_modes=None, hysteretic="rotating_frame",
                         bisections=60, throw=True) -> StabilityThresholdResults:
     """The lowest speed in `speed_range` where an eigenvalue crosses into Re > 0.
@@ -77,7 +88,7 @@ def stability_threshold(rotor, speed_range, n_grid=64, num_modes=None, hystereti
     at a smooth crossing, one Newton correction (exact to round-off).
     Gradients with respect to the model come from the implicit function
     theorem on ``Re lambda_j(w, p) = 0`` for the critical mode ``j``
-    (`rotorjax._implicit.implicit_root`): ``dw/dp = -(dRe/dp) / (dRe/dw)``.
+    (`rotorjax._implicit.implicit_scalar_root`): ``dw/dp = -(dRe/dp) / (dRe/dw)``.
 
     Spurious instabilities of high-order FE modes are excluded on physical
     grounds, not by a cutoff: with the default ``hysteretic="rotating_frame"``
@@ -102,13 +113,7 @@ def stability_threshold(rotor, speed_range, n_grid=64, num_modes=None, hystereti
 
     **Returns:** `StabilityThresholdResults`.
     """
-    check_speed_range(speed_range, "stability_threshold", positive=False)
-    check_count(n_grid, "stability_threshold", "n_grid", 2)
-    if num_modes is not None:
-        check_num_modes(num_modes, rotor, "stability_threshold")
-    check_hysteretic(hysteretic, "stability_threshold")
-    num_modes = rotor.ndof if num_modes is None else num_modes
-    lo, hi = (jnp.asarray(v, dtype=float) for v in speed_range)
+    num_modes, lo, hi = _checked(rotor, speed_range, n_grid, num_modes, hysteretic, "stability_threshold")
     res = _threshold_jit(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections)
     return throw_if_failed(res, res.result, throw, lambda: (
         f"stability_threshold on speed_range=({float(lo)}, {float(hi)}) rad/s: " + res.message()))
@@ -133,7 +138,7 @@ def _threshold_jit(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections):
     j = jnp.asarray(j, float)
 
     # One Newton correction on stopped values, and the implicit function theorem at the
-    # bracket's midpoint (`implicit_root`, the slope stopped). It is applied only at a smooth
+    # bracket's midpoint (`implicit_scalar_root`, the slope stopped). It is applied only at a smooth
     # crossing (the correction is round-off small); where the growth rate jumps through zero
     # (e.g. the hysteretic term changing sign at a critical speed) the onset is the jump
     # itself and the bisection value is returned, without a gradient (the slope is set
@@ -394,14 +399,8 @@ def stability_threshold_batch(rotor, speed_range, n_grid=8, num_modes=None, hyst
 
     **Returns:** `StabilityThresholdResults`.
     """
-    check_speed_range(speed_range, "stability_threshold_batch", positive=False)
-    check_count(n_grid, "stability_threshold_batch", "n_grid", 2)
     check_count(max_iter, "stability_threshold_batch", "max_iter", 1)
-    if num_modes is not None:
-        check_num_modes(num_modes, rotor, "stability_threshold_batch")
-    check_hysteretic(hysteretic, "stability_threshold_batch")
-    num_modes = rotor.ndof if num_modes is None else num_modes
-    lo, hi = (jnp.asarray(v, dtype=float) for v in speed_range)
+    num_modes, lo, hi = _checked(rotor, speed_range, n_grid, num_modes, hysteretic, "stability_threshold_batch")
     res = _threshold_batch_jit(rotor, lo, hi, n_grid, num_modes, hysteretic, max_iter, float(rtol))
     return throw_if_failed(res, res.result, throw, lambda: (
         f"stability_threshold_batch on speed_range=({float(lo)}, {float(hi)}) rad/s: " + res.message()))
