@@ -1,6 +1,5 @@
 """Forward synchronous critical speeds, differentiable by the implicit function theorem."""
 
-import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -10,7 +9,7 @@ from .._compile import compiled
 from .._implicit import implicit_root
 from .modal import modal_core
 from .._checks import check_hysteretic, check_num_modes
-from .._results import RESULTS, is_successful, messages
+from .._results import RESULTS, AbstractResults, messages
 
 # Two forward roots closer than this (relative) are one degenerate pair
 # (isotropic rotor without gyroscopic or circulatory splitting).
@@ -22,7 +21,7 @@ GUESS_SPEED = 1.0
 MAX_STEP = 0.2
 
 
-class CriticalSpeedResults(eqx.Module):
+class CriticalSpeedResults(AbstractResults):
     """Forward synchronous critical speeds.
 
     - `speed`: (num_modes,) rad/s, ascending; the roots of ``wd_k(w) = w``.
@@ -37,11 +36,6 @@ class CriticalSpeedResults(eqx.Module):
     converged: Array
     residual: Array
     result: RESULTS
-
-    @property
-    def success(self):
-        """True when every requested critical speed converged."""
-        return is_successful(self.result)
 
     def message(self):
         """What happened, naming the modes that did not converge."""

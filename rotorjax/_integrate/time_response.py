@@ -20,7 +20,7 @@ import numpy as np
 from jax import Array
 
 from .._checks import check_speed, check_time_steps, concrete
-from .._results import RESULTS, code, from_code, is_successful, throw_if_failed, where
+from .._results import RESULTS, AbstractResults, code, from_code, throw_if_failed, where
 from .._tolerances import seal_newton_tolerances
 from .newmark import NewtonSettings, initial_state, linear_model
 from .pdim import PDIM
@@ -33,7 +33,7 @@ _OK, _RUB, _NEWTON, _NONFINITE = (int(code(r)) for r in (
 # t_end within this relative tolerance of n * dt counts as exactly n steps (decimal
 # inputs like 0.1 / 1e-4 are not exact in binary); otherwise the count rounds up.
 STEP_COUNT_RTOL = 1e-9
-class IntegrationFault(eqx.Module):
+class IntegrationFault(AbstractResults):
     """The fault record of a run (scalars), as `integrate_period` returns it.
 
     `result` is `RESULTS.successful`, `RESULTS.seal_rub`, `RESULTS.newton_failed` or
@@ -49,13 +49,8 @@ class IntegrationFault(eqx.Module):
     iterations: Array  # int: Newton iterations summed over the good steps
     max_iterations: Array  # int: most Newton iterations in one good step
 
-    @property
-    def success(self):
-        """True where the run finished without a fault (bool array)."""
-        return is_successful(self.result)
 
-
-class TimeResponseResults(eqx.Module):
+class TimeResponseResults(AbstractResults):
     """A time response, saved every `save_every` steps (``n_saved = n_steps / save_every + 1``).
 
     - `t`: (n_saved,) times, s.
@@ -96,11 +91,6 @@ class TimeResponseResults(eqx.Module):
     t_final: Array
     newton_max_iter: int = eqx.field(static=True)
     fault_names: tuple = eqx.field(static=True, default=())  # ((node, name), ...) per nonlinear element
-
-    @property
-    def success(self):
-        """True where the run finished without a fault (bool array)."""
-        return is_successful(self.result)
 
     def message(self):
         """What failed, where and when (str); a list of str for a batched response."""

@@ -77,7 +77,7 @@ from .._compile import compiled
 from .._dofs import translation_dofs
 from .._implicit import implicit_root
 from .._integrate.newmark import linear_model, nonlinear_nodes
-from .._results import RESULTS, is_successful, messages, throw_if_failed, where
+from .._results import RESULTS, AbstractResults, is_successful, messages, throw_if_failed, where
 from .branch import AbstractBranchProblem
 from .shooting import ShootingSettings, monodromy_map, sorted_multipliers
 
@@ -310,7 +310,7 @@ def peak_radius(Q, node):
 _peak_radius_jit = compiled(peak_radius)
 
 
-class HarmonicBalanceResults(eqx.Module):
+class HarmonicBalanceResults(AbstractResults):
     """A synchronous periodic orbit by harmonic balance, and its Floquet multipliers.
 
     - `speed`: spin, rad/s; `harmonics`: ``H`` (static).
@@ -347,12 +347,6 @@ class HarmonicBalanceResults(eqx.Module):
     @property
     def period(self):
         return 2 * jnp.pi / self.speed
-
-    @property
-    def success(self):
-        """True where the orbit converged (and, with ``stability=True``, its multipliers were
-        computed) (bool array)."""
-        return is_successful(self.result)
 
     def message(self):
         """What happened and what to change (str; a list for a batched result)."""
