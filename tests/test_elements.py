@@ -348,6 +348,27 @@ def test_extrapolation_raise_at_run_time(steel, speed):
         np.asarray(rj.modal(rotor, speed, 4).wd)
 
 
+def test_tables_interpolated_together_equal_each_bearing(steel):
+    """`support_blocks` interpolates tabulated bearings of one table length together
+    (`tabulated_blocks`); that equals each bearing's own `matrices` bit for bit (the same
+    formula, compiled), and a grouped bearing with extrapolation="raise" still raises,
+    naming its node."""
+    from rotorjax._model.assembly import support_blocks
+
+    other = rj.BearingElement(2, kxx=3 * KXX, cxx=CXX[::-1], kxy=-KXY, cyx=7.0, frequency=FREQ + 50.0,
+                              extrapolation="hold")
+    longer = rj.BearingElement(0, kxx=[1e6, 2e6, 3e6, 4e6], cxx=5.0, frequency=[0.0, 100.0, 300.0, 900.0])
+    bearings = [_table("raise"), longer, other, rj.BearingElement(3, kxx=1e6, cxx=1.0)]
+    rotor = rj.Rotor(_shaft(steel, n=3), [], bearings)
+    together = jax.jit(lambda r, w: support_blocks(r, w)[1])
+    each = jax.jit(lambda r, w: tuple(jnp.stack(m) for m in zip(*[b.matrices(w) for b in r.bearing_elements])))
+    for speed in (150.0, 210.0, 400.0):
+        for a, b in zip(together(rotor, speed), each(rotor, speed)):
+            np.testing.assert_array_equal(np.asarray(a), np.asarray(b))
+    with pytest.raises(RuntimeError, match="node 1: speed outside the tabulated range"):
+        np.asarray(rj.modal(rotor, 420.0, 4).wd)  # inside `other`'s table, outside node 1's
+
+
 @pytest.mark.parametrize("speed, end", [(50.0, 0), (500.0, -1)])
 def test_extrapolation_hold(speed, end):
     K, C, _ = (np.asarray(a) for a in _table("hold").matrices(jnp.asarray(speed)))

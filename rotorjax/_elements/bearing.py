@@ -119,7 +119,7 @@ class BearingElement(AbstractLinearSupport):
             c = self.coefficients[:, 0]
         else:
             f = self.frequency
-            c = jnp.stack([jnp.interp(speed, f, row) for row in self.coefficients])
+            c = interp_rows(speed, f, self.coefficients)
             if self.extrapolation == "raise":
                 c = _error_outside(c, speed, f, self.n)
         K = c[:4].reshape(2, 2)
@@ -127,11 +127,52 @@ class BearingElement(AbstractLinearSupport):
         return K, C, jnp.zeros((2, 2))
 
 
+def interp_rows(x, xp, fp):
+    """``jnp.interp(x, xp, row)`` for every row of `fp` (m, len(xp)) at a scalar `x`, at once.
+
+    The same formula as `jax.numpy.interp` (end values held outside `xp`; a
+    zero-width interval takes its left value), so values and derivatives are
+    bit-identical to it, but with one `searchsorted` and one gather for all the
+    rows: eight separate `jnp.interp` calls made a tabulated bearing ~800 traced
+    operations per evaluation, and the compile time of a rotor with many
+    tabulated supports (ROSS's compressor: 14) grew with them.
+    """
+    x = jnp.asarray(x, dtype=float)
+    i = jnp.clip(jnp.searchsorted(xp, x, side="right"), 1, xp.shape[0] - 1)
+    lo, hi = fp[:, i - 1], fp[:, i]
+    dx = xp[i] - xp[i - 1]
+    dx0 = jnp.abs(dx) <= np.spacing(np.finfo(xp.dtype).eps)  # as jnp.interp: no NaN gradient
+    f = jnp.where(dx0, lo, lo + ((x - xp[i - 1]) / jnp.where(dx0, 1.0, dx)) * (hi - lo))
+    f = jnp.where(x < xp[0], fp[:, 0], f)
+    return jnp.where(x > xp[-1], fp[:, -1], f)
+
+
+def tabulated_blocks(bearings, speed):
+    """``matrices(speed)`` of tabulated `BearingElement`s of one table length, together.
+
+    One vectorised interpolation for the whole group (its tables stacked), then each
+    bearing's own range check; returns ``(K, C, M)``, each (len(bearings), 2, 2), equal
+    to stacking the bearings' `matrices`. A model converted from ROSS has a dozen such
+    tables (the compressor: 14), and one interpolation per bearing made most of its
+    traced program.
+    """
+    import jax  # local: keep the module namespace small
+
+    xp = jnp.stack([b.frequency for b in bearings])
+    c = jax.vmap(interp_rows, in_axes=(None, 0, 0))(speed, xp, jnp.stack([b.coefficients for b in bearings]))
+    raising = [i for i, b in enumerate(bearings) if b.extrapolation == "raise"]
+    if raising:
+        c = c.at[np.array(raising)].set(jnp.stack([_error_outside(c[i], speed, xp[i], bearings[i].n)
+                                                   for i in raising]))
+    return c[:, :4].reshape(-1, 2, 2), c[:, 4:].reshape(-1, 2, 2), jnp.zeros((len(bearings), 2, 2))
+
+
 def _error_outside(c, speed, f, n):
     import equinox as eqx  # local: keep the module namespace small
 
     bad = (speed < f[0]) | (speed > f[-1])
     lo, hi = concrete(f[0]), concrete(f[-1])
-    msg = (f"BearingElement at node {n}: speed outside the tabulated range "
-           f"[{lo}, {hi}] rad/s; extend `frequency` or pass extrapolation='hold'")
+    table = "of its `frequency`" if lo is None else f"[{lo}, {hi}] rad/s"  # traced inside jit
+    msg = (f"BearingElement at node {n}: speed outside the tabulated range {table}; "
+           "extend `frequency` or pass extrapolation='hold'")
     return eqx.error_if(c, bad, msg)

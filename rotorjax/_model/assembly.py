@@ -6,6 +6,7 @@ import numpy as np
 from jax import Array
 
 from .dofs import node_dofs, translation_dofs
+from .._elements.bearing import BearingElement, tabulated_blocks
 from .._elements.shaft import shaft_matrices, stack_shafts
 
 
@@ -114,8 +115,19 @@ def support_blocks(rotor, speed, include_seals=True):
     if not supports:
         z = jnp.zeros((0, 2, 2))
         return index, (z, z, z)
-    blocks = [b.matrices(speed) for b in supports]
-    return index, tuple(jnp.stack([jnp.asarray(b[k], dtype=float) for b in blocks]) for k in range(3))
+    # tabulated bearings of one table length are interpolated together (`tabulated_blocks`)
+    groups = {}
+    for i, b in enumerate(supports):
+        if type(b) is BearingElement and b.frequency is not None:
+            groups.setdefault(b.frequency.shape[0], []).append(i)
+    groups = [g for g in groups.values() if len(g) > 1]
+    grouped = {i for g in groups for i in g}
+    blocks = [None if i in grouped else tuple(jnp.asarray(m, dtype=float) for m in b.matrices(speed))
+              for i, b in enumerate(supports)]
+    for g in groups:
+        for i, *kcm in zip(g, *tabulated_blocks([supports[i] for i in g], speed)):
+            blocks[i] = kcm
+    return index, tuple(jnp.stack([b[k] for b in blocks]) for k in range(3))
 
 
 assemble_jit = eqx.filter_jit(assemble)
