@@ -119,9 +119,10 @@ class ModalResults(eqx.Module):
 def state_matrix(M, C, K):
     """First-order form ``x' = A x`` with ``x = (q, q')``."""
     n = M.shape[0]
-    MinvK = jnp.linalg.solve(M, K)
-    MinvC = jnp.linalg.solve(M, C)
-    return jnp.block([[jnp.zeros((n, n)), jnp.eye(n)], [-MinvK, -MinvC]])
+    # One LU of M for both right-hand sides: two `jnp.linalg.solve` calls traced two LUs, each
+    # with its custom-linear-solve rules, in every copy of this in a compiled analysis.
+    MinvKC = jax.scipy.linalg.lu_solve(jax.scipy.linalg.lu_factor(M), jnp.concatenate([K, C], axis=1))
+    return jnp.block([[jnp.zeros((n, n)), jnp.eye(n)], [-MinvKC[:, :n], -MinvKC[:, n:]]])
 
 
 def eig_differentiable(A):
