@@ -68,6 +68,37 @@ def _unit(v):
     return jnp.where(live, v / jnp.where(live, r, 1.0), 0.0), live
 
 
+def half_circle(v, base_cos, base_sin, base_w):
+    """``(cos, sin, weights)`` of quadrature nodes on the half circle centred on the direction of
+    `v` (2,), rotated from nodes ``base_*`` on the half circle around +x (the direction is +x at
+    ``v = 0``: there a pi-film's force is linear in `v` and any half circle gives it exactly)."""
+    d, _ = _unit(v)
+    d = jnp.where(jnp.any(d != 0), d, jnp.array([1.0, 0.0]))
+    return d[0] * base_cos - d[1] * base_sin, d[1] * base_cos + d[0] * base_sin, jnp.asarray(base_w)
+
+
+def clipped(q, c):
+    """`q` (2,), moved back to ``SFD_E_CLIP c`` from the centre when it lies farther (a stiff,
+    finite wall: the film force stays finite until the integrator reports ``|q| / c >= 1``)."""
+    e = _safe_norm(q) / c
+    return q * jnp.where(e > SFD_E_CLIP, SFD_E_CLIP / jnp.where(e > SFD_E_CLIP, e, 1.0), 1.0)
+
+
+def short_film_force(q, v, nodes, R, L, c, mu):
+    """The short-bearing film force (2,) on a journal at `q` (2,), m, with squeeze velocity `v`
+    (2,), m/s, integrated over the quadrature `nodes` ``(cos, sin, weights)`` of theta.
+
+    The axially integrated pressure of the short-bearing Reynolds equation is
+    ``P(theta) = mu L^3 (v . n) / h^3`` with ``n = (cos theta, sin theta)`` and ``h = c - q . n``;
+    the force is ``-R int P n dtheta`` over the nodes' range. (A rotating journal enters through
+    its effective squeeze velocity: `JournalBearing`.)
+    """
+    cos, sin, w = nodes
+    h = c - q[0] * cos - q[1] * sin
+    P = mu * L**3 * (v[0] * cos + v[1] * sin) / h**3
+    return -R * jnp.stack([jnp.sum(w * P * cos), jnp.sum(w * P * sin)])
+
+
 def _positive(cls, field, value, unit):
     require(lambda v: v > 0, value, f"{cls}.{field}", f"must be finite and > 0 ({unit})")
     return jnp.asarray(value, dtype=float)
@@ -332,20 +363,13 @@ class SqueezeFilmDamper(AbstractNonlinearElement):
         """``(cos, sin, weights)`` of the quadrature nodes ``theta_k``."""
         if self.cavitation == "2pi":
             return jnp.cos(_FULL_THETA), jnp.sin(_FULL_THETA), jnp.asarray(_FULL_W)
-        d, _ = _unit(q2dot)
-        d = jnp.where(jnp.any(d != 0), d, jnp.array([1.0, 0.0]))  # q' = 0: film around +x
-        return (d[0] * _HALF_COS - d[1] * _HALF_SIN, d[1] * _HALF_COS + d[0] * _HALF_SIN,
-                jnp.asarray(_HALF_W))
+        return half_circle(q2dot, _HALF_COS, _HALF_SIN, _HALF_W)
 
     def force(self, q2, q2dot, q2ddot, speed):
         """The film force (2,) on (x, y), N (see the class docstring); `speed` is unused."""
         del q2ddot, speed
-        e = self.eccentricity(q2)
-        q = q2 * jnp.where(e > SFD_E_CLIP, SFD_E_CLIP / jnp.where(e > SFD_E_CLIP, e, 1.0), 1.0)
         cos, sin, w = self._directions(q2dot)
-        h = self.c - q[0] * cos - q[1] * sin
-        P = self.mu * self.L**3 * (q2dot[0] * cos + q2dot[1] * sin) / h**3
-        return -self.R * jnp.stack([jnp.sum(w * P * cos), jnp.sum(w * P * sin)])
+        return short_film_force(clipped(q2, self.c), q2dot, (cos, sin, w), self.R, self.L, self.c, self.mu)
 
     def eccentricity(self, q2):
         """Eccentricity ratio ``|q2| / c``: the damper bottoms (a fault) at >= 1."""
