@@ -104,6 +104,8 @@ from ._elements.disk import DiskElement as DiskElement  # noqa: E402
 from ._elements.nonlinear import AbstractNonlinearElement as AbstractNonlinearElement  # noqa: E402
 from ._elements.nonlinear import CubicSpring as CubicSpring  # noqa: E402
 from ._elements.nonlinear import NodalForce as NodalForce  # noqa: E402
+from ._elements.journal_bearing import JournalBearing as JournalBearing  # noqa: E402
+from ._elements.journal_bearing import JournalEquilibrium as JournalEquilibrium  # noqa: E402
 from ._elements.nonlinear_laws import ContactState as ContactState  # noqa: E402
 from ._elements.nonlinear_laws import RubContact as RubContact  # noqa: E402
 from ._elements.nonlinear_laws import SqueezeFilmDamper as SqueezeFilmDamper  # noqa: E402

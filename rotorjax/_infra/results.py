@@ -118,6 +118,14 @@ class RESULTS(eqx.Enumeration):
         "num_modes"
     )
 
+    # journal bearings (JournalBearing.equilibrium, and the linear analyses through its matrices)
+    journal_equilibrium_failed = (
+        "a journal bearing's static equilibrium was not found (Newton did not converge, or the "
+        "eccentricity ratio reached the wall, e >= 0.999: a load at zero or very low speed): raise "
+        "the speed above zero, lower the load, or raise the bearing's L, D or viscosity; read "
+        "JournalBearing.equilibrium(speed) for the eccentricity"
+    )
+
     # critical speeds
     critical_not_converged = (
         "the critical-speed iteration did not converge within max_iter: raise max_iter or loosen rtol"

@@ -7,6 +7,7 @@ from jax import Array
 
 from .dofs import node_dofs, translation_dofs
 from .._elements.bearing import BearingElement, tabulated_blocks
+from .._elements.journal_bearing import journal_blocks, journal_group_key
 from .._elements.shaft import shaft_matrices, stack_shafts
 
 
@@ -121,11 +122,17 @@ def support_blocks(rotor, speed, include_seals=True):
         if type(b) is BearingElement and b.frequency is not None:
             groups.setdefault(b.frequency.shape[0], []).append(i)
     groups = [g for g in groups.values() if len(g) > 1]
-    grouped = {i for g in groups for i in g}
+    # journal bearings of one structure: one vectorised equilibrium and linearisation (`journal_blocks`)
+    journals = {}
+    for i, b in enumerate(supports):
+        if journal_group_key(b) is not None:
+            journals.setdefault(journal_group_key(b), []).append(i)
+    journals = [g for g in journals.values() if len(g) > 1]
+    grouped = {i for g in groups + journals for i in g}
     blocks = [None if i in grouped else tuple(jnp.asarray(m, dtype=float) for m in b.matrices(speed))
               for i, b in enumerate(supports)]
-    for g in groups:
-        for i, *kcm in zip(g, *tabulated_blocks([supports[i] for i in g], speed)):
+    for g, rule in [(g, tabulated_blocks) for g in groups] + [(g, journal_blocks) for g in journals]:
+        for i, *kcm in zip(g, *rule([supports[i] for i in g], speed)):
             blocks[i] = kcm
     return index, tuple(jnp.stack([b[k] for b in blocks]) for k in range(3))
 

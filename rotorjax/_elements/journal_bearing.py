@@ -1,0 +1,369 @@
+"""A plain cylindrical journal bearing from its geometry: the short-bearing (Ocvirk) film, pi-film.
+
+The film force of a short plain journal bearing for general motion of the journal, its static
+equilibrium under a load, and the 8 linear coefficients about that equilibrium by autodiff.
+
+**The film.** Fixed frame, ``theta`` from the x axis, spin ``speed`` positive from x towards y,
+journal centre at ``q = (x, y)`` relative to the bearing centre, moving at ``q'``. The film is
+``h = c - x cos(theta) - y sin(theta)``. The short-bearing Reynolds equation (axial pressure
+flow only, ``p = 0`` at both ends ``z = +-L/2``) is::
+
+    d/dz (h^3 / (12 mu) dp/dz) = (speed / 2) dh/dtheta + dh/dt
+
+and its right-hand side is ``-(v . n)`` with ``n = (cos(theta), sin(theta))`` and the effective
+squeeze velocity::
+
+    v = q' - (speed / 2) (-y, x) = (x' + speed y / 2, y' - speed x / 2)
+
+so the axially integrated pressure is that of a squeeze-film damper moving at ``v``,
+``P(theta) = mu L^3 (v . n) / h^3`` (`nonlinear_laws.short_film_force`), and the journal's
+rotation enters only through ``v``: a journal whirling at half the spin on any orbit feels the
+force of a journal at rest. The pi-film (Guembel) keeps the positive pressure only, the half
+circle centred on the direction of ``v`` (``P > 0`` exactly there, ``h > 0``); its integrand
+vanishes at both ends of that half circle and is analytic inside, so 256-node Gauss–Legendre
+converges exponentially, with an error like ``exp(-256 acosh(1/e))`` (measured against the
+closed forms and `scipy.integrate.quad`, relative to ``|F|``: round-off, < 1e-13, up to
+``e = 0.99``; ``tests/test_journal_bearing.py``). Moving the half circle with ``v`` costs no
+smoothness: the pressure is zero at its ends, so the force and all its derivatives are those of
+the exact integral (the quadrature of the derivative of a smooth integrand), and at ``v = 0``
+the force is linear in ``v`` (any half circle gives it).
+
+Static position, ``q' = 0``, eccentricity ratio ``e = |q| / c``: the film force has the closed
+forms (Childs 1993 ch. 3; Friswell et al. 2010 §5.5)::
+
+    F_r = -(mu speed R L^3 / (2 c^2)) e^2 / (1 - e^2)^2          (towards the centre)
+    F_t =  (mu speed R L^3 / (4 c^2)) pi e / (1 - e^2)^(3/2)    (in the spin direction)
+
+**Equilibrium and coefficients.** Under a static load ``W`` (the force the bearing carries,
+acting on the journal, e.g. ``(0, -m g / 2)``) the journal sits where ``F(q0, 0) + W = 0``:
+displaced along the load, turned by the attitude angle ``phi`` (``tan phi = pi sqrt(1 - e^2) /
+(4 e)``) in the spin direction, with the Ocvirk (modified Sommerfeld) number ``S_s = mu |speed|
+D L^3 / (8 c^2 |W|) = (1 - e^2)^2 / (e sqrt(pi^2 (1 - e^2) + 16 e^2))``. `equilibrium` starts
+from that closed form (``e`` by bisection of the monotone relation), refines ``q0`` by Newton on
+the quadrature force, and returns it through `rotorjax._infra.implicit.implicit_root`, so its
+derivatives in ``D``, ``L``, ``c``, ``mu``, the load and the speed are exact (implicit function
+theorem). `matrices` is ``K = -dF/dq``, ``C = -dF/dq'`` at ``(q0, 0)`` by autodiff.
+
+**References:** D. Childs, *Turbomachinery Rotordynamics*, Wiley (1993) ch. 3; M. I. Friswell,
+J. E. T. Penny, S. D. Garvey, A. W. Lees, *Dynamics of Rotating Machines*, CUP (2010) §5.5
+(p. 177: the short-bearing coefficients of ROSS's ``CylindricalBearing``); F. W. Ocvirk,
+"Short-bearing approximation for full journal bearings", NACA TN 2808 (1952).
+"""
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jax import Array
+
+from .._infra.checks import require
+from .._infra.implicit import implicit_root
+from .._infra.results import RESULTS, AbstractResults, throw_if_failed, where
+from .nonlinear import AbstractNonlinearElement, check_node
+from .nonlinear_laws import SFD_E_CLIP, clipped, half_circle, short_film_force
+from .seal import _safe_norm
+
+# Gauss–Legendre nodes on the pi-film's half circle (four times the squeeze-film damper's 64:
+# a loaded journal runs at e = 0.6-0.9, where 64 nodes lose digits; the cost is a few hundred
+# flops per force).
+JB_GAUSS_NODES = 256
+# Bisection steps for the closed-form starting eccentricity on [0, 1] (2^-64: below float64's
+# spacing near any e).
+EQUILIBRIUM_BISECTIONS = 64
+# Newton on the quadrature force from that start: stop when the step is below
+# EQUILIBRIUM_RTOL c (the start is already within the quadrature error, so 1-3 steps do).
+EQUILIBRIUM_RTOL = 1e-13
+EQUILIBRIUM_MAX_ITER = 12
+
+_XI, _WXI = np.polynomial.legendre.leggauss(JB_GAUSS_NODES)
+_HALF_COS, _HALF_SIN = np.cos(0.5 * np.pi * _XI), np.sin(0.5 * np.pi * _XI)
+_HALF_W = 0.5 * np.pi * _WXI
+
+
+def _turned(u):
+    """``u`` (2,) turned by +90 degrees (x -> y)."""
+    return jnp.stack([-u[1], u[0]])
+
+
+def _rotate(u, angle):
+    c, s = jnp.cos(angle), jnp.sin(angle)
+    return jnp.stack([c * u[0] - s * u[1], s * u[0] + c * u[1]])
+
+
+def _positive(field, value, unit):
+    require(lambda v: v > 0, value, f"JournalBearing.{field}", f"it must be finite and > 0 ({unit})")
+    return jnp.asarray(value, dtype=float)
+
+
+def _load_vector(load):
+    """`load` as a (2,) float array: a scalar ``W > 0`` is ``(0, -W)`` (gravity along -y)."""
+    if load is None:
+        return None
+    if np.ndim(load) == 0:
+        require(lambda v: v > 0, load, "JournalBearing.load",
+                "a scalar load is the weight W > 0 the bearing carries along -y, N (pass a (2,) "
+                "vector for another direction, or None for the unloaded, centred bearing)")
+        return jnp.stack([jnp.zeros(()), -jnp.asarray(load, dtype=float)])
+    require(lambda v: np.any(v != 0), load, "JournalBearing.load",
+            "the load is a (2,) force (Fx, Fy) on the journal, N, not zero (pass None for the "
+            "unloaded, centred bearing)", shape=(2,))
+    return jnp.asarray(load, dtype=float)
+
+
+def ocvirk_eccentricity(modified_sommerfeld):
+    """The short bearing's equilibrium eccentricity ratio for Ocvirk number ``S_s`` (>= 0):
+    the root in [0, 1] of ``S_s e sqrt(pi^2 (1 - e^2) + 16 e^2) = (1 - e^2)^2`` (increasing in
+    ``e``), by bisection (traceable, vmap-able; ``S_s = 0`` gives 1, the wall)."""
+    s = jnp.asarray(modified_sommerfeld, dtype=float)
+
+    def g(e):
+        return s * e * jnp.sqrt(jnp.pi**2 * (1 - e**2) + 16 * e**2) - (1 - e**2) ** 2
+
+    def step(_, ab):
+        a, b = ab
+        m = 0.5 * (a + b)
+        up = g(m) < 0
+        return jnp.where(up, m, a), jnp.where(up, b, m)
+
+    a, b = jax.lax.fori_loop(0, EQUILIBRIUM_BISECTIONS, step, (jnp.zeros_like(s), jnp.ones_like(s)))
+    return 0.5 * (a + b)
+
+
+class JournalEquilibrium(AbstractResults):
+    """The static equilibrium of a `JournalBearing` at one speed.
+
+    - `position`: (2,) journal centre relative to the bearing centre, m.
+    - `eccentricity`: ``e = |position| / c``.
+    - `attitude_angle`: rad, from the load direction to `position`, positive in the spin
+      direction (``arctan(pi sqrt(1 - e^2) / (4 e))`` for the short bearing).
+    - `min_film_thickness`: ``h_min = c (1 - e)``, m.
+    - `sommerfeld`: ``S = (mu N L D / |W|) (R / c)^2``, ``N = |speed| / (2 pi)`` rev/s
+      (Raimondi & Boyd's, as ROSS's ``sommerfeld``).
+    - `modified_sommerfeld`: ``S_s = mu |speed| D L^3 / (8 c^2 |W|)`` (the Ocvirk number, ROSS's
+      ``modified_sommerfeld``).
+    - `load`: (2,) the load, N.
+    - `result`: `RESULTS.successful` or `RESULTS.journal_equilibrium_failed`.
+
+    With no load (``load=None``) it is the centre: ``e = 0``, ``phi = pi/2`` (the limit of light
+    load), ``h_min = c``, Sommerfeld numbers ``inf``.
+    """
+
+    position: Array
+    eccentricity: Array
+    attitude_angle: Array
+    min_film_thickness: Array
+    sommerfeld: Array
+    modified_sommerfeld: Array
+    load: Array
+    result: RESULTS
+
+
+def _equilibrium_residual(q, params):
+    """``F(q, 0, speed) + W`` (2,): zero at the static equilibrium."""
+    bearing, speed, load = params
+    return bearing.film_force(q, jnp.zeros(2), speed) + load
+
+
+class JournalBearing(AbstractNonlinearElement):
+    """A plain cylindrical journal bearing at node ``n``: short-bearing (Ocvirk) film, pi-film.
+
+    The film force on the journal for general motion (position and velocity relative to the
+    bearing centre, spin ``speed``), with Guembel's pi-film cavitation; its static equilibrium
+    under `load` (`equilibrium`) and the 8 coefficients about it (`matrices`, by autodiff).
+    See the module docstring for the equations. Differentiable in ``D``, ``L``, ``c``, ``mu``,
+    the load and the speed (`jax.grad`, `jax.jacfwd`, `jax.vmap` through every analysis).
+
+    **Load.** `load` is the static force the bearing carries, acting on the journal (gravity's
+    share: ``(0, -W)``; a scalar ``W`` means that). The linear analyses (`modal`, `campbell`,
+    `stability_threshold`, ...) use the linearisation about the equilibrium at each speed; with
+    ``load=None`` about the centre: the zero-load limit, ``K = k0 [[0, 1], [-1, 0]]`` with
+    ``k0 = pi mu speed R L^3 / (4 c^3)`` (no direct stiffness) and ``C = pi mu R L^3 / (2 c^3)
+    I`` (a rotor on unloaded plain bearings whirls at half speed and is unstable at every
+    speed). The time integrators have no static load of their own, so by default
+    (``apply_load=True``) `force` is the film force *plus* the load, applied at the bearing's
+    node: the time-domain model then rests at the same equilibrium that `matrices` linearises
+    about (exact for a rotor whose load reaches the bearing through a rigid path, e.g. a rigid
+    rotor or a load at the bearing node; on a flexible rotor put the load where it acts instead
+    and pass ``apply_load=False``). Start a run from the equilibrium (``equilibrium(speed).
+    position`` at the node) to avoid the drop from the centre.
+
+    **Faults.** ``e = |q| / c >= 1`` (the journal at the wall) is the fault "journal bearing wall
+    contact" that the integrators report; above ``e = 0.999`` the film is evaluated at the
+    clipped position (a stiff, finite wall). An equilibrium that Newton does not find, or finds at
+    ``e >= 0.999`` (any load at zero speed; a very heavy one at low speed) is
+    `RESULTS.journal_equilibrium_failed`: `equilibrium` reports it in ``result``, `matrices` raises
+    (inside `jax.jit` too), never a silent NaN. The short bearing carries any load as ``e -> 1``,
+    so at a nonzero speed an equilibrium always exists.
+
+    **Arguments:**
+
+    - `n`: node index (0-based).
+    - `D`: journal diameter, m (> 0; ROSS's ``journal_diameter``).
+    - `L`: bearing length, m (> 0; ROSS's ``bearing_length``; short-bearing theory wants ``L/D``
+      below about 0.5).
+    - `c`: radial clearance, m (> 0; ROSS's ``radial_clearance``).
+    - `mu`: lubricant dynamic viscosity, Pa s (> 0; ROSS's ``oil_viscosity``; isothermal).
+    - `load`: the static load on the journal, N: a (2,) vector, a scalar ``W > 0`` for ``(0, -W)``
+      (ROSS's ``weight``), or None (default: the centred, unloaded bearing).
+    - `apply_load`: `force` includes the load (default True; see **Load**).
+    - `tag`: a label.
+
+    **Raises:** `ValueError` naming ``JournalBearing.<field>`` for a bad node, a non-positive or
+    non-finite `D`, `L`, `c` or `mu`, or a bad `load`.
+
+    **References:** Childs (1993) ch. 3; Friswell et al. (2010) §5.5; Ocvirk (1952).
+    """
+
+    D: Array
+    L: Array
+    c: Array
+    mu: Array
+    load: Array | None
+    n: int = eqx.field(static=True)
+    apply_load: bool = eqx.field(static=True, default=True)
+    tag: str | None = eqx.field(static=True, default=None)
+
+    def __init__(self, n, D, L, c, mu, load=None, *, apply_load=True, tag=None):
+        self.n = check_node("JournalBearing", n)
+        self.D = _positive("D", D, "the journal diameter, m")
+        self.L = _positive("L", L, "the bearing length, m")
+        self.c = _positive("c", c, "the radial clearance, m")
+        self.mu = _positive("mu", mu, "the dynamic viscosity, Pa s")
+        self.load = _load_vector(load)
+        if not isinstance(apply_load, bool):
+            raise ValueError(f"JournalBearing.apply_load={apply_load!r} is invalid: pass True (force "
+                             "includes the load) or False")
+        self.apply_load = apply_load
+        self.tag = tag
+
+    # ---- the film ------------------------------------------------------------------------
+
+    def film_force(self, q2, q2dot, speed):
+        """The film force (2,) on the journal, N, at position `q2` (2,), m, velocity `q2dot`
+        (2,), m/s, and spin `speed`, rad/s (the pi-film; no load)."""
+        v = q2dot - 0.5 * speed * _turned(q2)  # the effective squeeze velocity
+        nodes = half_circle(v, _HALF_COS, _HALF_SIN, _HALF_W)
+        return short_film_force(clipped(q2, self.c), v, nodes, 0.5 * self.D, self.L, self.c, self.mu)
+
+    def force(self, q2, q2dot, q2ddot, speed):
+        """The force (2,) on the node's (x, y), N: the film force, plus the load when
+        `apply_load` (the class docstring)."""
+        del q2ddot
+        F = self.film_force(q2, q2dot, speed)
+        return F + self.load if self.apply_load and self.load is not None else F
+
+    def eccentricity(self, q2):
+        """Eccentricity ratio ``|q2| / c``: the journal touches the wall (a fault) at >= 1."""
+        return _safe_norm(q2) / self.c
+
+    @property
+    def length_scale(self):
+        """The radial clearance, m."""
+        return self.c
+
+    @property
+    def fault_name(self) -> str:
+        return "journal bearing wall contact"
+
+    # ---- equilibrium and coefficients ----------------------------------------------------
+
+    def _sommerfeld(self, speed, w):
+        """``(S, S_s)`` at `speed` for load magnitude `w` (the `JournalEquilibrium` fields)."""
+        base = self.mu * jnp.abs(speed) * self.D / (8 * self.c**2 * w)
+        return base * self.L * self.D**2 / jnp.pi, base * self.L**3
+
+    def _start(self, speed, load, w):
+        """The closed-form equilibrium (2,): ``e`` from the Ocvirk number, turned from the load
+        direction by the attitude angle in the spin direction."""
+        _, s_s = self._sommerfeld(speed, w)
+        e = ocvirk_eccentricity(s_s)
+        phi = jnp.arctan2(jnp.pi * jnp.sqrt(1 - e**2), 4 * e)
+        return e * self.c * _rotate(load / w, jnp.sign(speed) * phi)
+
+    def _newton(self, speed, load):
+        """``(q, J, converged)`` of Newton on `_equilibrium_residual` (stopped values)."""
+        params = (self, speed, load)
+        jac = jax.jacfwd(_equilibrium_residual)
+        q = self._start(speed, load, _safe_norm(load))
+        tol = EQUILIBRIUM_RTOL * self.c
+
+        def body(state):
+            q, _, k, _ = state
+            J = jac(q, params)
+            dq = -jnp.linalg.solve(J, _equilibrium_residual(q, params))
+            return q + dq, J, k + 1, jnp.max(jnp.abs(dq)) <= tol
+
+        def cond(state):
+            _, _, k, done = state
+            return (k < EQUILIBRIUM_MAX_ITER) & ~done
+
+        # J of the last step (at a point within EQUILIBRIUM_RTOL c of the root) serves the
+        # implicit derivative: one Jacobian fewer to compile.
+        q, J, _, done = jax.lax.while_loop(cond, body, (q, jnp.eye(2), 0, False))
+        return q, J, done
+
+    def equilibrium(self, speed) -> JournalEquilibrium:
+        """The journal's static equilibrium at spin `speed` (rad/s) under `load`.
+
+        Newton on ``F(q0, 0, speed) + load = 0`` from the closed form (module docstring), its
+        derivative by the implicit function theorem (exact in every parameter and the speed).
+
+        **Returns:** a `JournalEquilibrium`; ``result`` is `RESULTS.journal_equilibrium_failed`
+        (and the numbers not to be used) if Newton did not converge or ``e >= 0.999``.
+        """
+        speed = jnp.asarray(speed, dtype=float)
+        if self.load is None:
+            inf = jnp.full((), jnp.inf)
+            return JournalEquilibrium(position=jnp.zeros(2), eccentricity=jnp.zeros(()),
+                                      attitude_angle=jnp.full((), 0.5 * jnp.pi),
+                                      min_film_thickness=self.c, sommerfeld=inf,
+                                      modified_sommerfeld=inf, load=jnp.zeros(2),
+                                      result=RESULTS.successful)
+        stopped = jax.lax.stop_gradient((self, speed, self.load))
+        q, J, done = stopped[0]._newton(stopped[1], stopped[2])
+        q0 = implicit_root(_equilibrium_residual, q, J, (self, speed, self.load))
+        w = _safe_norm(self.load)
+        e = _safe_norm(q0) / self.c
+        u = self.load / w
+        phi = jnp.sign(speed) * jnp.arctan2(u[0] * q0[1] - u[1] * q0[0], u @ q0)
+        ok = done & (e < SFD_E_CLIP) & jnp.all(jnp.isfinite(q0))
+        s, s_s = self._sommerfeld(speed, w)
+        return JournalEquilibrium(position=q0, eccentricity=e, attitude_angle=phi,
+                                  min_film_thickness=self.c * (1 - e), sommerfeld=s,
+                                  modified_sommerfeld=s_s, load=self.load,
+                                  result=where(ok, RESULTS.successful, RESULTS.journal_equilibrium_failed))
+
+    def matrices(self, speed):
+        """``(K, C, M)``, each (2, 2): ``K = -dF/dq`` (N/m), ``C = -dF/dq'`` (N s/m) at the
+        static equilibrium at `speed` (rad/s), by autodiff; ``M = 0`` (no fluid inertia).
+
+        **Raises:** `RuntimeError` (a traced call: the error JAX gives for a failed run-time
+        check) when the equilibrium fails (`RESULTS.journal_equilibrium_failed`).
+        """
+        eq = self.equilibrium(speed)
+        jq, jqd = jax.jacfwd(self.film_force, argnums=(0, 1))(eq.position, jnp.zeros(2), speed)
+        K = throw_if_failed(-jq, eq.result, True)
+        return K, -jqd, jnp.zeros((2, 2))
+
+
+def journal_group_key(bearing):
+    """The structure `journal_blocks` vectorises over: journal bearings with the same key share
+    one traced program of `matrices` (None for any other support)."""
+    if type(bearing) is not JournalBearing:
+        return None
+    return bearing.load is None
+
+
+def journal_blocks(bearings, speed):
+    """``matrices(speed)`` of `JournalBearing`s of one `journal_group_key`, vectorised.
+
+    The equilibrium Newton, its implicit derivative and the coefficients are traced once for the
+    group (`jax.vmap` over the stacked parameters), not once per bearing: the two bearings of a
+    rotor compile like one. Returns ``(K, C, M)``, each (len(bearings), 2, 2), equal to stacking
+    the bearings' `matrices` (`n` and `tag` do not enter them).
+    """
+    dynamic, static = eqx.partition(bearings[0], eqx.is_array)
+    treedef = jax.tree.structure(dynamic)  # the first bearing's node and tag: unused by matrices
+    leaves = [jax.tree.leaves(eqx.partition(b, eqx.is_array)[0]) for b in bearings]
+    stacked = jax.tree.unflatten(treedef, [jnp.stack(ls) for ls in zip(*leaves)])
+    return jax.vmap(lambda d: eqx.combine(d, static).matrices(speed))(stacked)
