@@ -333,17 +333,25 @@ class JournalBearing(AbstractNonlinearElement):
                                   modified_sommerfeld=s_s, load=self.load,
                                   result=where(ok, RESULTS.successful, RESULTS.journal_equilibrium_failed))
 
+    def linearise(self, speed):
+        """``(equilibrium, K, C)`` at spin `speed` (rad/s): the `JournalEquilibrium` and the
+        coefficients about it, ``K = -dF/dq`` (2, 2), N/m, and ``C = -dF/dq'`` (2, 2), N s/m,
+        by autodiff of the film force. Never raises: read ``equilibrium.result`` (the
+        coefficients are meaningless where it failed)."""
+        eq = self.equilibrium(speed)
+        jq, jqd = jax.jacfwd(self.film_force, argnums=(0, 1))(eq.position, jnp.zeros(2), speed)
+        return eq, -jq, -jqd
+
     def matrices(self, speed):
         """``(K, C, M)``, each (2, 2): ``K = -dF/dq`` (N/m), ``C = -dF/dq'`` (N s/m) at the
-        static equilibrium at `speed` (rad/s), by autodiff; ``M = 0`` (no fluid inertia).
+        static equilibrium at `speed` (rad/s), by autodiff (`linearise`); ``M = 0`` (no fluid
+        inertia).
 
         **Raises:** `RuntimeError` (a traced call: the error JAX gives for a failed run-time
         check) when the equilibrium fails (`RESULTS.journal_equilibrium_failed`).
         """
-        eq = self.equilibrium(speed)
-        jq, jqd = jax.jacfwd(self.film_force, argnums=(0, 1))(eq.position, jnp.zeros(2), speed)
-        K = throw_if_failed(-jq, eq.result, True)
-        return K, -jqd, jnp.zeros((2, 2))
+        eq, K, C = self.linearise(speed)
+        return throw_if_failed(K, eq.result, True), C, jnp.zeros((2, 2))
 
 
 def journal_group_key(bearing):

@@ -1,0 +1,459 @@
+"""JournalBearing: the short-bearing (Ocvirk) pi-film journal bearing, its equilibrium and coefficients.
+
+Sources (independent of the element's code path):
+- Static film force, ``q' = 0``, eccentricity ratio ``e``, ``k = mu speed R L^3 / c^2``:
+  ``F_r = -k e^2 / (1 - e^2)^2`` (towards the centre), ``F_t = (k / 4) pi e / (1 - e^2)^(3/2)``
+  (in the spin direction); Childs, *Turbomachinery Rotordynamics* (1993) ch. 3; Friswell et al.,
+  *Dynamics of Rotating Machines* (2010) §5.5. (Re-derived from the integrals over the pi-film
+  ``int_0^pi sin cos / (1 - e cos)^3 = 2e / (1 - e^2)^2`` and ``int_0^pi sin^2 / (1 - e cos)^3 =
+  pi / (2 (1 - e^2)^(3/2))``. Note: the task brief wrote ``F_r`` with ``1/(2 c^2)``; that is a
+  factor 2 low: it contradicts its own ``tan phi = pi sqrt(1 - e^2) / (4 e)`` and ROSS's Ocvirk
+  quartic, both of which the ``1/c^2`` form satisfies.)
+- Circular centred orbit at whirl rate ``w``: the squeeze-film closed form with rate ``w - speed/2``
+  (Childs 1993 ch. 3): ``F_r = -2 k e^2 |w - speed/2| / (1 - e^2)^2``,
+  ``F_t = -k pi e (w - speed/2) / (2 (1 - e^2)^(3/2))``.
+- General motion: `scipy.integrate.quad` of the short-bearing Reynolds pressure
+  ``P = -mu L^3 ((speed/2) dh/dtheta + dh/dt) / h^3`` where it is positive (the sign changes found
+  on a grid and refined by `scipy.optimize.brentq`).
+- Equilibrium: ``e`` from the real root in (0, 1) of ROSS's quartic in ``e^2`` (numpy's polynomial
+  roots) for the Ocvirk number ``S_s = mu speed D L^3 / (8 c^2 W)``; ``tan phi = pi sqrt(1 -
+  e^2) / (4 e)``; Sommerfeld ``S = S_s (D / L)^2 / pi``.
+- The 8 coefficients: Friswell et al. (2010) §5.5, p. 177 (the dimensionless a_uu ... b_vv, u
+  horizontal, v vertical, the load along -v), transcribed here; and ROSS 2.3's
+  ``ross.CylindricalBearing`` run on the same geometry, load and speed (same axes: its ``weight``
+  acts along -y, spin x -> y; checked: the coefficients agree entry by entry with no change of
+  frame). ROSS's ``attitude_angle`` is not compared: it evaluates ``arctan(pi sqrt(1 - e^2) / 4 *
+  e)`` (operator precedence), not ``/(4 e)``.
+- Rigid symmetric rotor in two identical bearings: the cylindrical whirl is ``m q'' + C q' + K q =
+  0`` per bearing (``m`` the mass per bearing); its threshold is where the largest real part of
+  the 4x4 first-order system's eigenvalues (numpy) crosses zero (`scipy.optimize.brentq`), with
+  the closed-form coefficients at the closed-form eccentricity: an independent path. The test
+  rotor makes that exact: a massless-in-practice shaft (rho = 1e-3 kg/m^3, its mass m_s/2 per node
+  added to the reference) between two disks at the bearing nodes, so a rigid translation strains
+  nothing; Ip = 2 Id so the conical mode is gyroscopically stiffer than the cylindrical one.
+- PDIM is an exact rearrangement of the monolithic Newmark-Newton step (REFERENCE.md §5.2).
+
+Run: ``PYTHONPATH=. .venv/bin/python -m pytest tests/test_journal_bearing.py``.
+"""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from scipy.integrate import quad
+from scipy.optimize import brentq
+
+import rotorjax as rj  # enables float64
+from bad_input import raises_naming
+from rotorjax._infra.results import RESULTS
+from rotorjax._integrate.monolithic import MonolithicNewmark
+from rotorjax._model.dofs import translation_dofs
+
+# ---- tolerances (each named once) ------------------------------------------
+# Closed-form film forces, equilibrium e and phi: the 256-node quadrature is at round-off up to
+# e = 0.99 (error ~ exp(-256 acosh(1/e)) < 1e-15); the brief's bound.
+CLOSED_FORM_RTOL = 1e-10
+# scipy.quad (epsrel 1e-13) of the Reynolds pressure vs the quadrature, relative to |F|.
+QUAD_RTOL = 1e-11
+# The 8 coefficients vs Friswell's closed forms: autodiff of a round-off-exact force at an
+# equilibrium exact to Newton's 1e-13 c; the brief's bound.
+COEFF_RTOL = 1e-8
+# vs ROSS: the same closed forms through ROSS's quartic root; the brief's bound.
+ROSS_RTOL = 1e-6
+# Central differences of the force with relative steps 1e-5 (q) and 1e-5 (q'): truncation
+# ~1e-10, round-off ~1e-11; the brief's bound.
+FD_RTOL = 1e-6
+# jax.jacrev through the implicit equilibrium vs central differences (relative step 1e-5).
+GRAD_RTOL = 1e-5
+# Rigid-rotor threshold speed and whirl ratio vs the numpy/brentq reference; the brief's bound
+# (both bisect to ~1e-14; what is left is the shaft's second-order mass coupling, ~1e-14).
+THRESHOLD_RTOL = 1e-6
+# At light load (e ~ 0.075 at threshold) the whirl ratio is 1/2 + O(e): 0.5017 here.
+HALF_WHIRL_ATOL = 0.005
+# PDIM vs monolithic: the same equations to Newton rtol 1e-12.
+PDIM_VS_MONOLITHIC_RTOL = 1e-9
+
+# ROSS's CylindricalBearing doctest bearing: D = 100 mm, L = 30 mm, c = 0.1 mm, 0.1 Pa s, 525 N.
+GEOM = dict(D=0.1, L=0.03, c=1e-4, mu=0.1)
+W = 525.0
+RPM = np.pi / 30
+
+
+def _rel(a, b):
+    a, b = np.asarray(a), np.asarray(b)
+    return float(np.max(np.abs(a - b)) / np.max(np.abs(b)))
+
+
+def _bearing(load=W, **kw):
+    return rj.JournalBearing(0, **{**GEOM, **kw}, load=load)
+
+
+def _ocvirk(speed, w=W, D=GEOM["D"], L=GEOM["L"], c=GEOM["c"], mu=GEOM["mu"]):
+    return mu * abs(speed) * D * L**3 / (8 * c**2 * w)
+
+
+def _eccentricity(Ss):
+    """The real root in (0, 1) of ROSS's quartic in e^2 (numpy), as e."""
+    roots = np.polynomial.Polynomial([1, -(4 + np.pi**2 * Ss**2), 6 - Ss**2 * (16 - np.pi**2), -4, 1]).roots()
+    (x,) = [r.real for r in roots if abs(r.imag) < 1e-12 and 0 < r.real < 1]
+    return np.sqrt(x)
+
+
+def _friswell(e, w, c, speed):
+    """Friswell et al. (2010) §5.5 short-bearing K (N/m), C (N s/m): u = x, v = y, load along -y."""
+    p, s = np.pi, np.sqrt(1 - e**2)
+    h0 = 1 / (p**2 * (1 - e**2) + 16 * e**2) ** 1.5
+    # fmt: off
+    a = h0 * np.array([
+        [4 * (p**2 * (2 - e**2) + 16 * e**2), p * (p**2 * (1 - e**2) ** 2 - 16 * e**4) / (e * s)],
+        [-p * (p**2 * (1 - e**2) * (1 + 2 * e**2) + 32 * e**2 * (1 + e**2)) / (e * s),
+         4 * (p**2 * (1 + 2 * e**2) + 32 * e**2 * (1 + e**2) / (1 - e**2))]])
+    b = h0 * np.array([
+        [2 * p * s * (p**2 * (1 + 2 * e**2) - 16 * e**2) / e, -8 * (p**2 * (1 + 2 * e**2) - 16 * e**2)],
+        [-8 * (p**2 * (1 + 2 * e**2) - 16 * e**2), 2 * p * (p**2 * (1 - e**2) ** 2 + 48 * e**2) / (e * s)]])
+    # fmt: on
+    return w / c * a, w / (c * abs(speed)) * b
+
+
+# ---- the film force -----------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def film():
+    """The film force, jitted and vmapped over states: one compiled program for every check."""
+    el = _bearing()
+    return jax.jit(jax.vmap(el.film_force))
+
+
+def _polar(psi):
+    return np.array([np.cos(psi), np.sin(psi)]), np.array([-np.sin(psi), np.cos(psi)])
+
+
+def test_static_and_orbit_forces_closed_form(film):
+    R, L, c, mu = GEOM["D"] / 2, GEOM["L"], GEOM["c"], GEOM["mu"]
+    rng = np.random.default_rng(3)
+    cases = []  # (e, psi, speed, whirl rate)
+    for e in (0.1, 0.3, 0.6, 0.9, 0.99):
+        for speed in (1500 * RPM, -4000 * RPM):
+            cases += [(e, rng.uniform(0, 2 * np.pi), speed, 0.0)]
+    for e in (0.5, 0.8):
+        for ratio in (0.2, 0.8):  # whirl slower and faster than half the spin
+            cases += [(e, rng.uniform(0, 2 * np.pi), 1500 * RPM, ratio * 1500 * RPM)]
+    q = np.array([e * c * _polar(p)[0] for e, p, _, _ in cases])
+    v = np.array([e * c * w * _polar(p)[1] for e, p, _, w in cases])
+    speeds = np.array([s for _, _, s, _ in cases])
+    F = np.asarray(film(jnp.asarray(q), jnp.asarray(v), jnp.asarray(speeds)))
+    worst = 0.0
+    for (e, psi, speed, w), f in zip(cases, F):
+        er, et = _polar(psi)
+        k = mu * abs(speed) * R * L**3 / c**2
+        rate = w - 0.5 * speed  # the effective whirl rate of the squeeze film
+        Fr = -2 * k * e**2 * abs(rate) / abs(speed) / (1 - e**2) ** 2
+        Ft = -k * np.pi * e * rate / abs(speed) / (2 * (1 - e**2) ** 1.5)
+        if w == 0:  # the static closed forms of Childs / Friswell, as written there
+            assert Fr == pytest.approx(-k * e**2 / (1 - e**2) ** 2, rel=1e-14)
+            assert Ft == pytest.approx(np.sign(speed) * k / 4 * np.pi * e / (1 - e**2) ** 1.5, rel=1e-14)
+        err = max(abs(f @ er - Fr), abs(f @ et - Ft)) / np.hypot(Fr, Ft)
+        worst = max(worst, err)
+    assert worst <= CLOSED_FORM_RTOL, worst
+    # A journal whirling at exactly half the spin on a centred orbit feels no force (v_eff = 0).
+    speed = 1500 * RPM
+    er, et = _polar(0.4)
+    F0 = film(jnp.asarray([0.7 * c * er]), jnp.asarray([0.7 * c * 0.5 * speed * et]), jnp.asarray([speed]))
+    assert np.all(np.abs(np.asarray(F0)) <= 1e-12 * mu * speed * R * L**3 / c**2)
+
+
+def _quad_force(q, v, speed):
+    """scipy.quad of the positive part of the axially integrated Reynolds pressure."""
+    R, L, c, mu = GEOM["D"] / 2, GEOM["L"], GEOM["c"], GEOM["mu"]
+
+    def P(t):
+        h = c - q[0] * np.cos(t) - q[1] * np.sin(t)
+        dh_dtheta = q[0] * np.sin(t) - q[1] * np.cos(t)
+        dh_dt = -(v[0] * np.cos(t) + v[1] * np.sin(t))
+        return -mu * L**3 * (0.5 * speed * dh_dtheta + dh_dt) / h**3
+
+    grid = np.linspace(0, 2 * np.pi, 2001)
+    vals = P(grid)
+    ends = [0.0] + [brentq(P, a, b, xtol=1e-15) for a, b, pa, pb in
+                    zip(grid[:-1], grid[1:], vals[:-1], vals[1:]) if pa * pb < 0] + [2 * np.pi]
+    kw = dict(epsabs=0, epsrel=1e-13, limit=500)
+    F = np.zeros(2)
+    for a, b in zip(ends[:-1], ends[1:]):
+        if P(0.5 * (a + b)) > 0:
+            F -= R * np.array([quad(lambda t: P(t) * np.cos(t), a, b, **kw)[0],
+                               quad(lambda t: P(t) * np.sin(t), a, b, **kw)[0]])
+    return F
+
+
+@pytest.mark.filterwarnings("ignore::scipy.integrate.IntegrationWarning")
+def test_general_motion_matches_reynolds_quadrature(film):
+    rng = np.random.default_rng(11)
+    c, speed = GEOM["c"], 1500 * RPM
+    cases = []
+    for e in (0.3, 0.7, 0.9):
+        for _ in range(3):
+            ang = rng.uniform(0, 2 * np.pi)
+            cases.append((e * c * np.array([np.cos(ang), np.sin(ang)]), rng.normal(size=2) * c * speed))
+    q, v = (np.array(x) for x in zip(*cases))
+    F = np.asarray(film(jnp.asarray(q), jnp.asarray(v), jnp.full(len(cases), speed)))
+    worst = max(_rel(f, _quad_force(qi, vi, speed)) for f, qi, vi in zip(F, q, v))
+    assert worst <= QUAD_RTOL, worst
+
+
+# ---- equilibrium ----------------------------------------------------------------
+
+# (load vector, speed rad/s): light, moderate and heavy loads, a load off the vertical, a reversed
+# spin. The first two are ROSS's doctest bearing at 4000 and 1500 rpm (test_coefficients_match_ross).
+EQUILIBRIUM_CASES = [((0.0, -W), 4000 * RPM), ((0.0, -W), 1500 * RPM), ((0.0, -8 * W), 1500 * RPM),
+                     ((0.0, -200 * W), 300 * RPM), ((300.0, -200.0), 2500 * RPM), ((0.0, -W), -1500 * RPM)]
+AT_REST = ((0.0, -W), 0.0)  # no equilibrium: a loaded journal at rest has no film to carry it
+
+
+@pytest.fixture(scope="module")
+def equilibria():
+    """``(equilibrium, K, C)`` per case of EQUILIBRIUM_CASES + [AT_REST], one compiled program
+    (`linearise`, which never raises, vmapped over loads and speeds)."""
+    cases = EQUILIBRIUM_CASES + [AT_REST]
+    loads = jnp.array([c[0] for c in cases])
+    speeds = jnp.array([c[1] for c in cases])
+    one = lambda load, speed: rj.JournalBearing(0, **GEOM, load=load).linearise(speed)  # noqa: E731
+    return jax.jit(jax.vmap(one))(loads, speeds)
+
+
+def test_equilibrium_closed_form(equilibria):
+    eq, _, _ = equilibria
+    assert np.all(np.asarray(eq.success)[:-1])
+    for i, (load, speed) in enumerate(EQUILIBRIUM_CASES):
+        w = np.hypot(*load)
+        Ss = _ocvirk(speed, w)
+        e = _eccentricity(Ss)
+        phi = np.arctan(np.pi * np.sqrt(1 - e**2) / (4 * e))
+        assert abs(float(eq.eccentricity[i]) - e) <= CLOSED_FORM_RTOL * e
+        assert abs(float(eq.attitude_angle[i]) - phi) <= CLOSED_FORM_RTOL * phi
+        assert float(eq.min_film_thickness[i]) == pytest.approx(GEOM["c"] * (1 - e), rel=CLOSED_FORM_RTOL)
+        assert float(eq.modified_sommerfeld[i]) == pytest.approx(Ss, rel=1e-14)
+        assert float(eq.sommerfeld[i]) == pytest.approx(Ss * (GEOM["D"] / GEOM["L"]) ** 2 / np.pi, rel=1e-14)
+        # The position: displaced towards the load, turned by phi in the spin direction.
+        u = np.asarray(load) / w
+        ang = np.sign(speed) * phi
+        rot = np.array([[np.cos(ang), -np.sin(ang)], [np.sin(ang), np.cos(ang)]])
+        np.testing.assert_allclose(eq.position[i], e * GEOM["c"] * rot @ u, rtol=0,
+                                   atol=CLOSED_FORM_RTOL * GEOM["c"])
+    # The cases span the load range: light to heavy.
+    assert float(eq.eccentricity[0]) < 0.2 and float(eq.eccentricity[3]) > 0.95
+
+
+def test_coefficients_closed_form(equilibria):
+    eq, K, C = equilibria
+    worst = 0.0
+    for i, (load, speed) in enumerate(EQUILIBRIUM_CASES):
+        w = np.hypot(*load)
+        Kr, Cr = _friswell(_eccentricity(_ocvirk(speed, w)), w, GEOM["c"], speed)
+        # Friswell's frame has the load along -y: turn it onto this load (beta from -y) ...
+        beta = np.arctan2(load[0], -load[1])
+        T = np.array([[np.cos(beta), -np.sin(beta)], [np.sin(beta), np.cos(beta)]])
+        if speed < 0:  # ... and mirror it across the load line for a reversed spin
+            T = T @ np.diag([-1.0, 1.0])
+        Kr, Cr = T @ Kr @ T.T, T @ Cr @ T.T
+        worst = max(worst, _rel(K[i], Kr), _rel(C[i], Cr))
+    assert worst <= COEFF_RTOL, worst
+
+
+def test_coefficients_match_ross(equilibria):
+    ross = pytest.importorskip("ross")
+    eq, K, C = equilibria
+    speeds = [EQUILIBRIUM_CASES[i][1] for i in (0, 1)]  # ROSS's bearing, 4000 and 1500 rpm
+    ref = ross.CylindricalBearing(0, speed=speeds, weight=W, bearing_length=GEOM["L"],
+                                  journal_diameter=GEOM["D"], radial_clearance=GEOM["c"],
+                                  oil_viscosity=GEOM["mu"])
+    worst = 0.0
+    for i, speed in enumerate(speeds):
+        worst = max(worst, _rel(K[i], ref.K(speed)[:2, :2]), _rel(C[i], ref.C(speed)[:2, :2]),
+                    _rel(eq.eccentricity[i], ref.eccentricity[i]), _rel(eq.sommerfeld[i], ref.sommerfeld[i]),
+                    _rel(eq.modified_sommerfeld[i], ref.modified_sommerfeld[i]))
+    assert worst <= ROSS_RTOL, worst
+
+
+def test_coefficients_match_central_differences(equilibria):
+    eq, K, C = equilibria
+    i, speed = 2, EQUILIBRIUM_CASES[2][1]  # e ~ 0.7
+    el = _bearing(load=EQUILIBRIUM_CASES[2][0])
+    q0 = np.asarray(eq.position[i])
+    f = jax.jit(lambda q, v, w: el.film_force(q, v, w))
+    hq, hv = 1e-5 * GEOM["c"], 1e-5 * GEOM["c"] * speed
+    for k in range(2):
+        d = np.zeros(2)
+        d[k] = 1.0
+        z = jnp.zeros(2)
+        dq = (np.asarray(f(q0 + hq * d, z, speed)) - np.asarray(f(q0 - hq * d, z, speed))) / (2 * hq)
+        dv = (np.asarray(f(q0, hv * d, speed)) - np.asarray(f(q0, -hv * d, speed))) / (2 * hv)
+        assert np.max(np.abs(-dq - K[i][:, k])) <= FD_RTOL * np.max(np.abs(K[i]))
+        assert np.max(np.abs(-dv - C[i][:, k])) <= FD_RTOL * np.max(np.abs(C[i]))
+
+
+def _design(p):
+    """(e, phi, h_min, Kxy, Kyy, Cxx) of the bearing at p = (c, L, mu, speed)."""
+    c, L, mu, speed = p
+    el = rj.JournalBearing(0, D=GEOM["D"], L=L, c=c, mu=mu, load=W)
+    eq = el.equilibrium(speed)
+    K, C, _ = el.matrices(speed)
+    return jnp.stack([eq.eccentricity, eq.attitude_angle, eq.min_film_thickness, K[0, 1], K[1, 1], C[0, 0]])
+
+
+def test_gradients_match_central_differences():
+    p = np.array([GEOM["c"], GEOM["L"], GEOM["mu"], 1500 * RPM])
+    jac = np.asarray(jax.jit(jax.jacrev(_design))(jnp.asarray(p)))  # reverse mode, as jax.grad
+    h = 1e-5 * p
+    steps = np.concatenate([np.diag(h), -np.diag(h), np.zeros((1, 4))])
+    f = np.asarray(jax.jit(jax.vmap(_design))(jnp.asarray(p + steps)))  # one program for all points
+    fd = ((f[:4] - f[4:8]) / (2 * h[:, None])).T  # (output, parameter)
+    scale = np.abs(f[8])[:, None] / np.abs(p)[None, :]  # each output's own scale per parameter
+    err = np.abs(jac - fd) / np.maximum(np.abs(fd), 1e-3 * scale)
+    assert err.max() <= GRAD_RTOL, (err.max(), jac, fd)
+
+
+def test_unloaded_bearing_linearises_about_the_centre():
+    el = _bearing(load=None)
+    speed = 1500 * RPM
+
+    @jax.jit
+    def everything(speed):
+        return el.matrices(speed), el.equilibrium(speed), el.force(jnp.zeros(2), jnp.zeros(2), jnp.zeros(2), speed)
+
+    (K, C, M), eq, F = everything(speed)
+    R, L, c, mu = GEOM["D"] / 2, GEOM["L"], GEOM["c"], GEOM["mu"]
+    k0, c0 = np.pi * mu * speed * R * L**3 / (4 * c**3), np.pi * mu * R * L**3 / (2 * c**3)
+    np.testing.assert_allclose(K, k0 * np.array([[0.0, 1.0], [-1.0, 0.0]]), rtol=0, atol=1e-12 * k0)
+    np.testing.assert_allclose(C, c0 * np.eye(2), rtol=0, atol=1e-12 * c0)
+    assert np.all(np.asarray(M) == 0)
+    assert bool(eq.success) and float(eq.eccentricity) == 0 and float(eq.min_film_thickness) == c
+    assert np.all(np.asarray(F) == 0)  # no load: the film's force alone, zero at the centre at rest
+
+
+def test_equilibrium_failure_is_reported(equilibria):
+    eq, K, _ = equilibria
+    failed = jax.tree.map(lambda x: x[-1], eq)  # AT_REST
+    assert failed.result == RESULTS.journal_equilibrium_failed and not bool(failed.success)
+    assert "static equilibrium was not found" in failed.message()
+    # `matrices` raises there: see test_rigid_rotor_modal (modal at speed 0).
+
+
+def test_load_in_force_and_fault_measure():
+    el = _bearing()
+    c = GEOM["c"]
+    assert float(el.eccentricity(jnp.array([0.6, 0.8]) * c)) == pytest.approx(1.0, rel=1e-15)
+    assert el.fault_name == "journal bearing wall contact" and float(el.length_scale) == c
+    # force = film + load (apply_load, the default); the scalar load is (0, -W).
+    q, v, speed = jnp.array([0.2, -0.5]) * c, jnp.array([0.01, 0.0]), 1500 * RPM
+    np.testing.assert_array_equal(np.asarray(el.force(q, v, jnp.zeros(2), speed)),
+                                  np.asarray(el.film_force(q, v, speed) + jnp.array([0.0, -W])))
+    off = rj.JournalBearing(0, **GEOM, load=W, apply_load=False)
+    np.testing.assert_array_equal(np.asarray(off.force(q, v, jnp.zeros(2), speed)),
+                                  np.asarray(el.film_force(q, v, speed)))
+    # Past the wall the film is clipped: finite.
+    assert np.all(np.isfinite(el.force(jnp.array([1.2 * c, 0.0]), v, jnp.zeros(2), speed)))
+
+
+# ---- rotors in journal bearings -----------------------------------------------
+
+RIGID = dict(D=0.05, L=0.015, c=5e-5, mu=0.02)
+M_DISK, RHO, L_SHAFT, D_SHAFT = 5.0, 1e-3, 0.2, 0.05
+M_PER_BEARING = M_DISK + 0.5 * RHO * np.pi / 4 * D_SHAFT**2 * L_SHAFT
+W_RIGID = M_PER_BEARING * 9.81
+
+
+def _rigid_rotor():
+    """A rigid symmetric rotor: 5 kg at each bearing node, a nearly massless stiff shaft."""
+    mat = rj.Material(rho=RHO, E=2.1e11, G_s=8.1e10)
+    disks = [rj.DiskElement(n, M_DISK, 1e-3, 2e-3) for n in (0, 1)]
+    bearings = [rj.JournalBearing(n, **RIGID, load=W_RIGID, tag=f"journal {n}") for n in (0, 1)]
+    return rj.Rotor([rj.ShaftElement(L_SHAFT, 0.0, D_SHAFT, mat)], disks, [], nonlinear_elements=bearings)
+
+
+def _reference_growth(speed):
+    """The cylindrical whirl's least stable eigenvalue (numpy), closed-form coefficients."""
+    K, C = _friswell(_eccentricity(_ocvirk(speed, W_RIGID, **RIGID)), W_RIGID, RIGID["c"], speed)
+    A = np.block([[np.zeros((2, 2)), np.eye(2)], [-K / M_PER_BEARING, -C / M_PER_BEARING]])
+    lam = np.linalg.eigvals(A)
+    return lam[np.argmax(lam.real)]
+
+
+def test_rigid_rotor_threshold_closed_form():
+    rotor = _rigid_rotor()
+    res = rj.stability_threshold(rotor, (600.0, 2000.0))
+    ref = brentq(lambda w: _reference_growth(w).real, 600.0, 2000.0, xtol=1e-13, rtol=1e-15)
+    ratio_ref = abs(_reference_growth(ref).imag) / ref
+    assert abs(float(res.speed) - ref) <= THRESHOLD_RTOL * ref
+    ratio = float(res.whirl_frequency) / float(res.speed)
+    assert abs(ratio - ratio_ref) <= THRESHOLD_RTOL * ratio_ref and int(res.whirl) == 1
+    assert abs(ratio - 0.5) <= HALF_WHIRL_ATOL  # oil whirl at light load: half the spin
+    assert _eccentricity(_ocvirk(ref, W_RIGID, **RIGID)) < 0.1  # it is light load
+
+
+def test_rigid_rotor_modal():
+    rotor = _rigid_rotor()
+    res = rj.modal(rotor, 1000.0, num_modes=4)
+    ref = _reference_growth(1000.0)
+    got = np.asarray(res.evalues)
+    j = np.argmin(np.abs(got - ref))
+    assert abs(got[j] - ref) <= COEFF_RTOL * abs(ref)
+    # At rest the loaded bearings have no equilibrium: the analysis raises (the same compiled
+    # program, so the check is inside jit), never NaN.
+    with pytest.raises(Exception, match="journal bearing's static equilibrium was not found"):
+        jax.block_until_ready(rj.modal(rotor, 0.0, num_modes=4).evalues)
+
+
+@pytest.fixture(scope="module")
+def runs():
+    """PDIM and the monolithic reference from the equilibrium, with a small unbalance (stable:
+    1000 rad/s is below the 1218 rad/s threshold), and PDIM with none (same compiled program)."""
+    rotor = _rigid_rotor()
+    speed = 1000.0
+    # The closed-form equilibrium (as in test_equilibrium_closed_form: load along -y, spin > 0).
+    e = _eccentricity(_ocvirk(speed, W_RIGID, **RIGID))
+    phi = np.arctan(np.pi * np.sqrt(1 - e**2) / (4 * e))
+    q0 = np.zeros(rotor.ndof)
+    for n in (0, 1):
+        q0[translation_dofs(n)] = e * RIGID["c"] * np.array([np.sin(phi), -np.cos(phi)])
+    x0 = (jnp.asarray(q0), jnp.zeros(rotor.ndof))
+    newton = dict(rtol=1e-12, atol=1e-18, max_iter=30)
+    args = dict(save_every=10, x0=x0)
+    unb = lambda me: [rj.Unbalance(0, me), rj.Unbalance(1, me, 0.5)]  # noqa: E731
+    pdim = rj.time_response(rotor, speed, 0.02, 1e-4, unb(2e-5), solver=rj.PDIM(**newton), **args)
+    mono = rj.time_response(rotor, speed, 0.02, 1e-4, unb(2e-5), solver=MonolithicNewmark(**newton), **args)
+    rest = rj.time_response(rotor, speed, 0.02, 1e-4, unb(0.0), solver=rj.PDIM(**newton), **args)
+    return q0, pdim, mono, rest
+
+
+def test_pdim_matches_monolithic(runs):
+    q0, pdim, mono, rest = runs
+    assert bool(pdim.success) and bool(mono.success)
+    ecc = np.hypot(*np.asarray(pdim.q[:, translation_dofs(0)]).T) / RIGID["c"]
+    assert ecc.max() - ecc.min() > 0.05  # the unbalance moves the journal well off its equilibrium
+    assert _rel(pdim.q, mono.q) <= PDIM_VS_MONOLITHIC_RTOL
+    assert _rel(pdim.qdot, mono.qdot) <= PDIM_VS_MONOLITHIC_RTOL
+    # With no unbalance the rotor rests at the equilibrium that `matrices` linearises about.
+    assert np.max(np.abs(np.asarray(rest.q) - q0)) <= 1e-10 * RIGID["c"]
+
+
+# ---- bad input --------------------------------------------------------------------
+
+@pytest.mark.parametrize("field, value", [("D", 0.0), ("L", -0.01), ("c", float("nan")), ("mu", float("inf"))])
+def test_bad_geometry(field, value):
+    raises_naming(lambda: rj.JournalBearing(0, **{**GEOM, field: value}),
+                  f"JournalBearing.{field}={value!r}", "> 0")
+
+
+@pytest.mark.parametrize("load, words", [
+    (-5.0, ("JournalBearing.load=-5.0", "W > 0", "None")),
+    ((0.0, 0.0), ("JournalBearing.load=[0.0, 0.0]", "not zero")),
+    ((1.0, 2.0, 3.0), ("JournalBearing.load has shape (3,)", "(2,)")),
+    ("heavy", ("JournalBearing.load='heavy'",)),
+], ids=["negative", "zero", "shape", "string"])
+def test_bad_load(load, words):
+    raises_naming(lambda: rj.JournalBearing(0, **GEOM, load=load), *words)
+
+
+def test_bad_node_and_flag():
+    raises_naming(lambda: rj.JournalBearing(-1, **GEOM), "JournalBearing.n=-1")
+    raises_naming(lambda: rj.JournalBearing(0, **GEOM, apply_load="yes"), "JournalBearing.apply_load='yes'")
