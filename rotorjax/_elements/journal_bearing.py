@@ -280,16 +280,40 @@ class JournalBearing(AbstractNonlinearElement):
         phi = jnp.arctan2(jnp.pi * jnp.sqrt(1 - e**2), 4 * e)
         return e * self.c * _rotate(load / w, jnp.sign(speed) * phi)
 
+    def _static_jacobian(self, q, speed):
+        """``dF/dq`` (2, 2) of the closed-form static force ``F = F_r(e) e_r + sign(speed)
+        F_t(e) e_t`` (module docstring) at `q` (2,), ``q != 0``::
+
+            dF/dq = F_r' e_r e_r^T / c + F_r (I - e_r e_r^T) / |q|
+                    + sign(speed) (F_t' e_t e_r^T / c + F_t J (I - e_r e_r^T) / |q|)
+
+        with ``F_r' = -2 k e (1 + e^2) / (1 - e^2)^3``, ``F_t' = (pi k / 4) (1 + 2 e^2) / (1 -
+        e^2)^(5/2)``, ``k = mu |speed| R L^3 / c^2``, ``J`` the +90 degree turn. Newton's
+        Jacobian: the quadrature force's own equals it to the quadrature error (round-off up to
+        e = 0.99), and a few dozen operations compile far faster than differentiating the
+        quadrature inside the loop."""
+        r = _safe_norm(q)
+        e, er = r / self.c, q / r
+        et = _turned(er)
+        k = self.mu * jnp.abs(speed) * 0.5 * self.D * self.L**3 / self.c**2
+        s2 = 1 - e**2
+        Fr, dFr = -k * e**2 / s2**2, -2 * k * e * (1 + e**2) / s2**3
+        Ft, dFt = 0.25 * jnp.pi * k * e / s2**1.5, 0.25 * jnp.pi * k * (1 + 2 * e**2) / s2**2.5
+        P = jnp.eye(2) - jnp.outer(er, er)
+        turn = jnp.array([[0.0, -1.0], [1.0, 0.0]])
+        return (dFr * jnp.outer(er, er) / self.c + Fr * P / r
+                + jnp.sign(speed) * (dFt * jnp.outer(et, er) / self.c + Ft * turn @ P / r))
+
     def _newton(self, speed, load):
-        """``(q, J, converged)`` of Newton on `_equilibrium_residual` (stopped values)."""
+        """``(q, J, converged)`` of Newton on `_equilibrium_residual` (stopped values), with the
+        closed-form Jacobian `_static_jacobian`."""
         params = (self, speed, load)
-        jac = jax.jacfwd(_equilibrium_residual)
         q = self._start(speed, load, _safe_norm(load))
         tol = EQUILIBRIUM_RTOL * self.c
 
         def body(state):
             q, _, k, _ = state
-            J = jac(q, params)
+            J = self._static_jacobian(q, speed)
             dq = -jnp.linalg.solve(J, _equilibrium_residual(q, params))
             return q + dq, J, k + 1, jnp.max(jnp.abs(dq)) <= tol
 
@@ -298,7 +322,7 @@ class JournalBearing(AbstractNonlinearElement):
             return (k < EQUILIBRIUM_MAX_ITER) & ~done
 
         # J of the last step (at a point within EQUILIBRIUM_RTOL c of the root) serves the
-        # implicit derivative: one Jacobian fewer to compile.
+        # implicit derivative.
         q, J, _, done = jax.lax.while_loop(cond, body, (q, jnp.eye(2), 0, False))
         return q, J, done
 
