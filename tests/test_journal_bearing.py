@@ -457,3 +457,32 @@ def test_bad_load(load, words):
 def test_bad_node_and_flag():
     raises_naming(lambda: rj.JournalBearing(-1, **GEOM), "JournalBearing.n=-1")
     raises_naming(lambda: rj.JournalBearing(0, **GEOM, apply_load="yes"), "JournalBearing.apply_load='yes'")
+
+
+# ---- model files ------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("suffix", [".toml", ".json"])
+def test_save_load_round_trip(tmp_path, suffix):
+    base = _rigid_rotor()
+    elements = [base.nonlinear_elements[0],  # a scalar load (saved as its vector)
+                rj.JournalBearing(1, **RIGID, load=(30.0, -40.0), apply_load=False),
+                rj.JournalBearing(1, **RIGID)]  # unloaded, untagged
+    rotor = rj.Rotor(base.shaft_elements, base.disk_elements, [], nonlinear_elements=elements)
+    path = tmp_path / f"rotor{suffix}"
+    rj.save(rotor, path)
+    loaded = rj.load(path)
+    assert jax.tree_util.tree_structure(loaded) == jax.tree_util.tree_structure(rotor)
+    for x, y in zip(jax.tree_util.tree_leaves(loaded), jax.tree_util.tree_leaves(rotor), strict=True):
+        assert np.asarray(x).dtype == np.asarray(y).dtype and np.asarray(x).tobytes() == np.asarray(y).tobytes()
+    assert [e.apply_load for e in loaded.nonlinear_elements] == [True, False, True]
+    assert loaded.nonlinear_elements[0].tag == "journal 0" and loaded.nonlinear_elements[2].load is None
+
+
+def test_model_file_bad_journal_bearing(tmp_path):
+    path = tmp_path / "r.toml"
+    rj.save(_rigid_rotor(), path)
+    text = path.read_text().replace("c = 5e-05", "c = -5e-05", 1)
+    assert text != path.read_text()
+    path.write_text(text)
+    raises_naming(lambda: rj.load(path), "nonlinear[0]", "JournalBearing.c=-5e-05", "> 0")

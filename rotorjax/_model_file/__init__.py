@@ -39,7 +39,7 @@ structure::
     ...
 
     [[nonlinear]]                    # optional: nonlinear nodal forces
-    kind = "rub"                     # or "cubic_spring", "squeeze_film_damper"
+    kind = "rub"                     # or "cubic_spring", "squeeze_film_damper", "journal_bearing"
     n = 2
     clearance = 3e-5
     k_contact = 2e7
@@ -82,8 +82,10 @@ shaft element's ``n`` plus 2). Keys are the constructors' argument names:
   ``kind = "rub"`` (`RubContact`: ``n``, ``clearance``, ``k_contact``
   required; ``mu``, ``radius``, ``smoothing``, ``slip_velocity`` optional) or
   ``kind = "squeeze_film_damper"`` (`SqueezeFilmDamper`: ``n``, ``R``, ``L``,
-  ``c``, ``mu`` required; ``cavitation`` (``"pi"`` or ``"2pi"``) optional);
-  ``tag`` optional. Saved files hold every value the element uses (a rub's
+  ``c``, ``mu`` required; ``cavitation`` (``"pi"`` or ``"2pi"``) optional) or
+  ``kind = "journal_bearing"`` (`JournalBearing`: ``n``, ``D``, ``L``, ``c``,
+  ``mu`` required; ``load`` (a number ``W`` for ``(0, -W)``, or ``[Fx, Fy]``; saved
+  as the vector) and ``apply_load`` optional); ``tag`` optional. Saved files hold every value the element uses (a rub's
   default ``smoothing`` is written as the number it resolved to). A `NodalForce`
   (a user's Python function) cannot be written: `save` refuses it. Seals given
   in ``nonlinear_elements`` are `Rotor.seal_elements` and go to ``[[seal]]``.

@@ -2,6 +2,7 @@
 table (name: (kind, required)); `rotorjax._model_file` describes the format."""
 
 from .._elements.bearing import COEFFICIENT_NAMES as _COEFFICIENTS
+from .._elements.journal_bearing import JournalBearing
 from .._elements.nonlinear import CubicSpring
 from .._elements.nonlinear_laws import RubContact, SqueezeFilmDamper
 from .._elements.seal import BlackChildsSeal, MuszynskaSeal
@@ -37,8 +38,11 @@ _RUB = dict(**_KIND, clearance=(_NUM, True), k_contact=(_NUM, True),
             **{k: (_NUM, False) for k in ("mu", "radius", "smoothing", "slip_velocity")}, **_TAG)
 _SQUEEZE_FILM_DAMPER = dict(**_KIND, **{k: (_NUM, True) for k in ("R", "L", "c", "mu")},
                             cavitation=(_STR, False), **_TAG)
+_JOURNAL_BEARING = dict(**_KIND, **{k: (_NUM, True) for k in ("D", "L", "c", "mu")}, load=(_COEF, False),
+                        apply_load=(_BOOL, False), **_TAG)
 _NONLINEAR_KINDS = {"cubic_spring": (CubicSpring, _CUBIC_SPRING), "rub": (RubContact, _RUB),
-                    "squeeze_film_damper": (SqueezeFilmDamper, _SQUEEZE_FILM_DAMPER)}
+                    "squeeze_film_damper": (SqueezeFilmDamper, _SQUEEZE_FILM_DAMPER),
+                    "journal_bearing": (JournalBearing, _JOURNAL_BEARING)}
 
 
 def _suffix(path):

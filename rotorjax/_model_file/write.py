@@ -8,6 +8,7 @@ import numpy as np
 
 from .._infra.files import write_atomic
 from .._elements.bearing import COEFFICIENT_NAMES as _COEFFICIENTS
+from .._elements.journal_bearing import JournalBearing
 from .._elements.nonlinear import CubicSpring, NodalForce
 from .._elements.nonlinear_laws import RubContact, SqueezeFilmDamper
 from .._elements.seal import BlackChildsSeal, MuszynskaSeal
@@ -124,16 +125,20 @@ def _nonlinear_table(e, i):
             () if e.slip_velocity is None else ("slip_velocity",))
     elif type(e) is SqueezeFilmDamper:
         kind, names = "squeeze_film_damper", ("R", "L", "c", "mu")
+    elif type(e) is JournalBearing:  # the load as its (2,) vector (a scalar W was (0, -W))
+        kind, names = "journal_bearing", ("D", "L", "c", "mu") + (() if e.load is None else ("load",))
     elif isinstance(e, NodalForce):
         raise ValueError(f"rotorjax.save: {where}=NodalForce (n={e.n}) cannot be saved: its force law is a "
                          "Python function, which a model file cannot hold; fix: save the rotor without it "
                          "and add the NodalForce to the loaded rotor's nonlinear_elements in code")
     else:
         raise ValueError(f"rotorjax.save: {where}={type(e).__name__} cannot be saved; fix: model files hold "
-                         "CubicSpring, RubContact and SqueezeFilmDamper only (add others in code)")
+                         "CubicSpring, RubContact, SqueezeFilmDamper and JournalBearing only (add others in code)")
     t = dict(kind=kind, n=e.n, **{k: _value(where, k, getattr(e, k)) for k in names})
     if kind == "squeeze_film_damper":
         t["cavitation"] = e.cavitation
+    if kind == "journal_bearing" and not e.apply_load:
+        t["apply_load"] = False
     return _tagged(t, e, where)
 
 
