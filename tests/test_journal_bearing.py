@@ -486,3 +486,31 @@ def test_model_file_bad_journal_bearing(tmp_path):
     assert text != path.read_text()
     path.write_text(text)
     raises_naming(lambda: rj.load(path), "nonlinear[0]", "JournalBearing.c=-5e-05", "> 0")
+
+
+# ---- from_ross ---------------------------------------------------------------------
+
+
+def test_from_ross_geometric_cylindrical_bearing():
+    rs = pytest.importorskip("ross")
+    steel = rs.Material(name="steel_jb", rho=7810.0, E=2.11e11, G_s=8.12e10)
+    shaft = [rs.ShaftElement(0.25, 0.0, 0.05, material=steel) for _ in range(2)]
+    disk = [rs.DiskElement(1, m=10.0, Id=0.02, Ip=0.04)]
+    speeds = list(np.array([1500.0, 4000.0]) * RPM)
+    bearings = [rs.CylindricalBearing(n, speed=speeds, weight=W, bearing_length=GEOM["L"],
+                                      journal_diameter=GEOM["D"], radial_clearance=GEOM["c"],
+                                      oil_viscosity=GEOM["mu"], tag=f"cyl {n}") for n in (0, 2)]
+    ross_rotor = rs.Rotor(shaft, disk, bearings)
+    geometric = rj.from_ross(ross_rotor, journal_bearings="geometric")
+    assert geometric.bearing_elements == ()
+    assert [type(e).__name__ for e in geometric.nonlinear_elements] == ["JournalBearing"] * 2
+    for e, n in zip(geometric.nonlinear_elements, (0, 2)):
+        assert e.n == n and e.tag == f"cyl {n}" and e.apply_load
+        assert [float(getattr(e, k)) for k in ("D", "L", "c", "mu")] == [GEOM[k] for k in ("D", "L", "c", "mu")]
+        np.testing.assert_array_equal(np.asarray(e.load), [0.0, -W])  # ROSS's weight acts along -y
+    # Its coefficients at ROSS's speeds are ROSS's: test_coefficients_match_ross (the same inputs).
+    table = rj.from_ross(ross_rotor)  # the default: ROSS's table, as before
+    assert [type(b).__name__ for b in table.bearing_elements] == ["BearingElement"] * 2
+    assert table.nonlinear_elements == ()
+    raises_naming(lambda: rj.from_ross(ross_rotor, journal_bearings="exact"),
+                  "journal_bearings='exact'", "'table'", "'geometric'")

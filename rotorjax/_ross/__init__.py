@@ -40,7 +40,9 @@ of ``compressor_example``; their matrices add in both codes) per position, and:
   `LabyrinthSeal`, `HolePatternSeal`, `HybridSeal`) -> `BearingElement` with
   the 8 coefficients kxx..cyy (a seal is a speed-dependent linear support in
   rotorjax). The rotorjax element holds the table only: it does not recompute
-  the fluid film or the seal at another load, clearance or temperature.
+  the fluid film or the seal at another load, clearance or temperature. With
+  ``from_ross(journal_bearings="geometric")`` a `CylindricalBearing` becomes the
+  geometric `JournalBearing` instead (in ``nonlinear_elements``), which does.
   ``kzz``, ``czz``, ``mzz`` are axial and dropped.
 
 **Bearing tables.** A table in the rotor speed: ROSS 2.3's ``frequency=``,

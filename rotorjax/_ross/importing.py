@@ -14,7 +14,15 @@ from .common import (SAME_SPEED_RTOL, TABLE_BEARINGS, _ARGUMENTS, _AXIAL, _MASSE
 # ---- from_ross -------------------------------------------------------------
 
 
-def from_ross(rotor, *, bearing_speeds=None, extrapolation="raise"):
+# from_ross(journal_bearings=...): ROSS's CylindricalBearing as its coefficient table (the default,
+# ROSS's model at its table speeds) or as the geometric JournalBearing (ROSS's model at every speed).
+JOURNAL_BEARINGS = ("table", "geometric")
+# The ROSS CylindricalBearing attributes the geometric conversion reads: rotorjax field <- ROSS attribute.
+_CYLINDRICAL = dict(D="journal_diameter", L="bearing_length", c="radial_clearance", mu="oil_viscosity",
+                    load="weight")
+
+
+def from_ross(rotor, *, bearing_speeds=None, extrapolation="raise", journal_bearings="table"):
     """A rotorjax `Rotor` equal to the lateral model of a ROSS 2.3 or 3.x rotor.
 
     The rules (what converts on each ROSS version, what raises, the
@@ -32,6 +40,16 @@ def from_ross(rotor, *, bearing_speeds=None, extrapolation="raise"):
     - `extrapolation`: the converted tables' policy outside their range,
       ``"raise"`` (default) or ``"hold"`` (see `BearingElement`). A bearing
       exported by `to_ross` keeps the policy it was exported with.
+    - `journal_bearings`: what a ROSS ``CylindricalBearing`` becomes: ``"table"``
+      (default) its coefficient table, a `BearingElement` (as every table
+      bearing), or ``"geometric"`` the geometric `JournalBearing` (ROSS's
+      journal_diameter, bearing_length, radial_clearance, oil_viscosity and
+      weight, along -y), in the rotor's ``nonlinear_elements`` in ROSS's order:
+      the same short-bearing model at every speed, not only at the table's, and
+      differentiable in the geometry (its coefficients equal ROSS's at ROSS's
+      speeds to 1e-12, tests/test_journal_bearing.py). The element's type says
+      which conversion was made; a ``CylindricalBearing`` without its geometry
+      (one read back from a ROSS file) raises with ``"geometric"``.
 
     **Returns:** a `rotorjax.Rotor` (no seal elements: ROSS seals are linear
     and become `BearingElement`s).
@@ -51,6 +69,9 @@ def from_ross(rotor, *, bearing_speeds=None, extrapolation="raise"):
         raise TypeError(f"from_ross(rotor={type(rotor).__name__}) is invalid: pass a ross.Rotor")
     if extrapolation not in EXTRAPOLATION:
         raise ValueError(f"from_ross(extrapolation={extrapolation!r}) is invalid: use one of {EXTRAPOLATION}")
+    if journal_bearings not in JOURNAL_BEARINGS:
+        raise ValueError(f"from_ross(journal_bearings={journal_bearings!r}) is invalid: use one of "
+                         f"{JOURNAL_BEARINGS}")
     speeds = None if bearing_speeds is None else _check_bearing_speeds(bearing_speeds)
     problems = _Problems(f"from_ross: ROSS {rs.__version__} {type(rotor).__name__} {rotor.tag!r} has no rotorjax "
                          "equivalent")
@@ -60,10 +81,35 @@ def from_ross(rotor, *, bearing_speeds=None, extrapolation="raise"):
     disks = _convert_disks(rs, rotor.disk_elements, n_nodes, rayleigh, problems)
     disks += _convert_point_masses(rs, rotor.point_mass_elements, n_nodes, rayleigh, problems)
     tables = _tabulations(rs, rotor.bearing_elements, speeds)
-    bearings = [_convert_bearing(rs, b, i, n_nodes, table, extrapolation, problems)
-                for i, (b, table) in enumerate(zip(rotor.bearing_elements, tables))]
+    bearings, journals = [], []
+    for i, (b, table) in enumerate(zip(rotor.bearing_elements, tables)):
+        if journal_bearings == "geometric" and type(b).__name__ == "CylindricalBearing":
+            journals.append(_convert_cylindrical(b, i, n_nodes, problems))
+        else:
+            bearings.append(_convert_bearing(rs, b, i, n_nodes, table, extrapolation, problems))
     problems.raise_if_any()
-    return Rotor(shafts, disks, bearings)
+    return Rotor(shafts, disks, bearings, nonlinear_elements=journals)
+
+
+def _convert_cylindrical(b, i, n_nodes, problems):
+    """ROSS's ``CylindricalBearing`` as the geometric `JournalBearing` (``journal_bearings="geometric"``)."""
+    from .._elements.journal_bearing import JournalBearing
+
+    name = _name(b, "bearing_elements", i)
+    if getattr(b, "n_link", None) is not None:
+        problems.add(ValueError, name, f"n_link={b.n_link} " + _WHY["n_link"])
+        return None
+    if not _on_shaft(b, name, n_nodes, problems):
+        return None
+    values = {k: getattr(b, a, None) for k, a in _CYLINDRICAL.items()}
+    missing = [_CYLINDRICAL[k] for k, v in values.items()
+               if v is None or np.ndim(v) != 0 or not np.isfinite(float(v)) or float(v) <= 0]
+    if missing:
+        problems.add(ValueError, name, f"{missing} are not stored as positive numbers (a CylindricalBearing "
+                                       "read back from a file keeps its table only); convert it with "
+                                       "journal_bearings='table'")
+        return None
+    return JournalBearing(b.n, **{k: float(v) for k, v in values.items()}, tag=b.tag)
 
 
 def _check_bearing_speeds(bearing_speeds):
