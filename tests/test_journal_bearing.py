@@ -93,10 +93,17 @@ def _ocvirk(speed, w=W, D=GEOM["D"], L=GEOM["L"], c=GEOM["c"], mu=GEOM["mu"]):
 
 
 def _eccentricity(Ss):
-    """The real root in (0, 1) of ROSS's quartic in e^2 (numpy), as e."""
+    """The real root in (0, 1) of ROSS's quartic in e^2 (numpy), as e, polished by brentq on the
+    unsquared relation ``S_s e sqrt(pi^2 (1 - e^2) + 16 e^2) = (1 - e^2)^2``: near e = 1 the
+    quartic's root is ill-conditioned (1.1e-12 off at e = 0.968), the relation's is not."""
     roots = np.polynomial.Polynomial([1, -(4 + np.pi**2 * Ss**2), 6 - Ss**2 * (16 - np.pi**2), -4, 1]).roots()
     (x,) = [r.real for r in roots if abs(r.imag) < 1e-12 and 0 < r.real < 1]
-    return np.sqrt(x)
+    e = np.sqrt(x)
+
+    def g(e):
+        return Ss * e * np.sqrt(np.pi**2 * (1 - e**2) + 16 * e**2) - (1 - e**2) ** 2
+
+    return brentq(g, e * (1 - 1e-9), min(e * (1 + 1e-9), 1.0), xtol=1e-17, rtol=8.9e-16)
 
 
 def _friswell(e, w, c, speed):
