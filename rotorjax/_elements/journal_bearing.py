@@ -40,9 +40,11 @@ displaced along the load, turned by the attitude angle ``phi`` (``tan phi = pi s
 (4 e)``) in the spin direction, with the Ocvirk (modified Sommerfeld) number ``S_s = mu |speed|
 D L^3 / (8 c^2 |W|) = (1 - e^2)^2 / (e sqrt(pi^2 (1 - e^2) + 16 e^2))``. `equilibrium` starts
 from that closed form (``e`` by bisection of the monotone relation), refines ``q0`` by Newton on
-the quadrature force, and returns it through `rotorjax._infra.implicit.implicit_root`, so its
-derivatives in ``D``, ``L``, ``c``, ``mu``, the load and the speed are exact (implicit function
-theorem). `matrices` is ``K = -dF/dq``, ``C = -dF/dq'`` at ``(q0, 0)`` by autodiff.
+the quadrature force ``F(q, 0) + W = 0`` (its Jacobian the closed form's, equal to the
+quadrature's to round-off: `JournalBearing._static_jacobian`), and returns it through
+`rotorjax._infra.implicit.implicit_root`, so its derivatives in ``D``, ``L``, ``c``, ``mu``, the
+load and the speed are exact (implicit function theorem). `matrices` is ``K = -dF/dq``, ``C =
+-dF/dq'`` of the quadrature force at ``(q0, 0)`` by autodiff.
 
 **References:** D. Childs, *Turbomachinery Rotordynamics*, Wiley (1993) ch. 3; M. I. Friswell,
 J. E. T. Penny, S. D. Garvey, A. W. Lees, *Dynamics of Rotating Machines*, CUP (2010) §5.5

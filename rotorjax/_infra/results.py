@@ -42,7 +42,8 @@ class RESULTS(eqx.Enumeration):
     # time integration (time_response, and every period integration built on it)
     seal_rub = (
         "a nonlinear element reached its limit (seal eccentricity >= 1: rub; squeeze-film damper "
-        "bottoming): reduce the unbalance, or read the result's message() for the node and time"
+        "bottoming; journal bearing wall contact): reduce the unbalance, or read the result's message() "
+        "for the node and time"
     )
     newton_failed = (
         "Newton did not converge on the nonlinear coordinates in one time step: reduce dt (raise "
