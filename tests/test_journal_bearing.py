@@ -63,7 +63,8 @@ ROSS_RTOL = 1e-6
 # Central differences of the force with relative steps 1e-5 (q) and 1e-5 (q'): truncation
 # ~1e-10, round-off ~1e-11; the brief's bound.
 FD_RTOL = 1e-6
-# jax.jacrev through the implicit equilibrium vs central differences (relative step 1e-5).
+# jax.jacrev through the implicit equilibrium, and jax.grad of the rigid rotor's threshold, vs
+# central differences (relative step 1e-5: truncation ~1e-10; measured 4e-10 and 2.5e-9).
 GRAD_RTOL = 1e-5
 # Rigid-rotor threshold speed and whirl ratio vs the numpy/brentq reference; the brief's bound
 # (both bisect to ~1e-14; what is left is the shaft's second-order mass coupling, ~1e-14).
@@ -369,32 +370,51 @@ M_PER_BEARING = M_DISK + 0.5 * RHO * np.pi / 4 * D_SHAFT**2 * L_SHAFT
 W_RIGID = M_PER_BEARING * 9.81
 
 
-def _rigid_rotor():
-    """A rigid symmetric rotor: 5 kg at each bearing node, a nearly massless stiff shaft."""
+def _rigid_rotor(**geometry):
+    """A rigid symmetric rotor: 5 kg at each bearing node, a nearly massless stiff shaft; the
+    bearings' geometry RIGID, or as given (c, L, mu: traced for the threshold gradient)."""
     mat = rj.Material(rho=RHO, E=2.1e11, G_s=8.1e10)
     disks = [rj.DiskElement(n, M_DISK, 1e-3, 2e-3) for n in (0, 1)]
-    bearings = [rj.JournalBearing(n, **RIGID, load=W_RIGID, tag=f"journal {n}") for n in (0, 1)]
+    geo = {**RIGID, **geometry}
+    bearings = [rj.JournalBearing(n, **geo, load=W_RIGID, tag=f"journal {n}") for n in (0, 1)]
     return rj.Rotor([rj.ShaftElement(L_SHAFT, 0.0, D_SHAFT, mat)], disks, [], nonlinear_elements=bearings)
 
 
-def _reference_growth(speed):
+def _reference_growth(speed, **geometry):
     """The cylindrical whirl's least stable eigenvalue (numpy), closed-form coefficients."""
-    K, C = _friswell(_eccentricity(_ocvirk(speed, W_RIGID, **RIGID)), W_RIGID, RIGID["c"], speed)
+    geo = {**RIGID, **geometry}
+    K, C = _friswell(_eccentricity(_ocvirk(speed, W_RIGID, **geo)), W_RIGID, geo["c"], speed)
     A = np.block([[np.zeros((2, 2)), np.eye(2)], [-K / M_PER_BEARING, -C / M_PER_BEARING]])
     lam = np.linalg.eigvals(A)
     return lam[np.argmax(lam.real)]
 
 
+def _reference_threshold(**geometry):
+    return brentq(lambda w: _reference_growth(w, **geometry).real, 600.0, 2000.0, xtol=1e-13, rtol=1e-15)
+
+
+def _threshold(p):
+    res = rj.stability_threshold(_rigid_rotor(c=p[0], L=p[1], mu=p[2]), (600.0, 2000.0))
+    return res.speed, res
+
+
 def test_rigid_rotor_threshold_closed_form():
-    rotor = _rigid_rotor()
-    res = rj.stability_threshold(rotor, (600.0, 2000.0))
-    ref = brentq(lambda w: _reference_growth(w).real, 600.0, 2000.0, xtol=1e-13, rtol=1e-15)
+    p = np.array([RIGID["c"], RIGID["L"], RIGID["mu"]])
+    # The threshold and its gradient in (c, L, mu) in one compiled program (implicit function
+    # theorem on the growth rate, through the implicit equilibrium of each bearing).
+    (speed, res), grad = jax.value_and_grad(_threshold, has_aux=True)(jnp.asarray(p))
+    ref = _reference_threshold()
     ratio_ref = abs(_reference_growth(ref).imag) / ref
-    assert abs(float(res.speed) - ref) <= THRESHOLD_RTOL * ref
+    assert abs(float(speed) - ref) <= THRESHOLD_RTOL * ref
     ratio = float(res.whirl_frequency) / float(res.speed)
     assert abs(ratio - ratio_ref) <= THRESHOLD_RTOL * ratio_ref and int(res.whirl) == 1
     assert abs(ratio - 0.5) <= HALF_WHIRL_ATOL  # oil whirl at light load: half the spin
     assert _eccentricity(_ocvirk(ref, W_RIGID, **RIGID)) < 0.1  # it is light load
+    # d(threshold)/d(c, L, mu) vs central differences of the numpy reference (relative step 1e-5).
+    for k, name in enumerate(("c", "L", "mu")):
+        h = 1e-5 * p[k]
+        fd = (_reference_threshold(**{name: p[k] + h}) - _reference_threshold(**{name: p[k] - h})) / (2 * h)
+        assert abs(float(grad[k]) - fd) <= GRAD_RTOL * abs(fd), (name, float(grad[k]), fd)
 
 
 def test_rigid_rotor_modal():
