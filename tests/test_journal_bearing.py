@@ -51,27 +51,31 @@ from rotorjax._model.dofs import translation_dofs
 
 # ---- tolerances (each named once) ------------------------------------------
 # Closed-form film forces, equilibrium e and phi: the 256-node quadrature is at round-off up to
-# e = 0.99 (error ~ exp(-256 acosh(1/e)) < 1e-15); the brief's bound.
+# e = 0.99 (error ~ exp(-256 acosh(1/e)) < 1e-15); the brief's bound (measured: force 2.1e-14,
+# e 3.6e-16, phi 1.2e-15).
 CLOSED_FORM_RTOL = 1e-10
-# scipy.quad (epsrel 1e-13) of the Reynolds pressure vs the quadrature, relative to |F|.
+# scipy.quad (epsrel 1e-13) of the Reynolds pressure vs the quadrature, relative to |F|
+# (measured 3.7e-15; quad's own target is 1e-13).
 QUAD_RTOL = 1e-11
 # The 8 coefficients vs Friswell's closed forms: autodiff of a round-off-exact force at an
-# equilibrium exact to Newton's 1e-13 c; the brief's bound.
+# equilibrium exact to Newton's 1e-13 c; the brief's bound (measured 4.5e-15).
 COEFF_RTOL = 1e-8
-# vs ROSS: the same closed forms through ROSS's quartic root; the brief's bound.
+# vs ROSS: the same closed forms through ROSS's quartic root; the brief's bound (measured 2.4e-15).
 ROSS_RTOL = 1e-6
 # Central differences of the force with relative steps 1e-5 (q) and 1e-5 (q'): truncation
-# ~1e-10, round-off ~1e-11; the brief's bound.
+# ~1e-10, round-off ~1e-11; the brief's bound (measured 1.3e-9).
 FD_RTOL = 1e-6
 # jax.jacrev through the implicit equilibrium, and jax.grad of the rigid rotor's threshold, vs
 # central differences (relative step 1e-5: truncation ~1e-10; measured 4e-10 and 2.5e-9).
 GRAD_RTOL = 1e-5
 # Rigid-rotor threshold speed and whirl ratio vs the numpy/brentq reference; the brief's bound
-# (both bisect to ~1e-14; what is left is the shaft's second-order mass coupling, ~1e-14).
+# (both bisect to ~1e-14; what is left is the shaft's second-order mass coupling, ~1e-14;
+# measured: speed 2.4e-15, whirl ratio 4.5e-9, the latter read at the bracket's unstable end).
 THRESHOLD_RTOL = 1e-6
 # At light load (e ~ 0.075 at threshold) the whirl ratio is 1/2 + O(e): 0.5017 here.
 HALF_WHIRL_ATOL = 0.005
-# PDIM vs monolithic: the same equations to Newton rtol 1e-12.
+# PDIM vs monolithic: the same equations to Newton rtol 1e-12 (measured 6.4e-15 in q, 9.7e-14
+# in q').
 PDIM_VS_MONOLITHIC_RTOL = 1e-9
 
 # ROSS's CylindricalBearing doctest bearing: D = 100 mm, L = 30 mm, c = 0.1 mm, 0.1 Pa s, 525 N.
