@@ -65,9 +65,10 @@ from .nonlinear import AbstractNonlinearElement, check_node
 from .nonlinear_laws import SFD_E_CLIP, clipped, half_circle, short_film_force
 from .seal import _safe_norm
 
-# Gauss–Legendre nodes on the pi-film's half circle (four times the squeeze-film damper's 64:
-# a loaded journal runs at e = 0.6-0.9, where 64 nodes lose digits; the cost is a few hundred
-# flops per force).
+# Gauss–Legendre nodes on the pi-film's half circle, four times the squeeze-film damper's 64:
+# those lose digits above e = 0.9 (1e-9 at 0.95, 1e-5 at 0.98), where heavily loaded journals
+# run; 256 stay at round-off to e = 0.99 (exp(-256 acosh(1/0.99)) = 2e-16), for a few hundred
+# more flops per force and no more compile time.
 JB_GAUSS_NODES = 256
 # Bisection steps for the closed-form starting eccentricity on [0, 1] (2^-64: below float64's
 # spacing near any e).
