@@ -32,6 +32,9 @@ Sources (independent of the element's code path):
   added to the reference) between two disks at the bearing nodes, so a rigid translation strains
   nothing; Ip = 2 Id so the conical mode is gyroscopically stiffer than the cylindrical one.
 - PDIM is an exact rearrangement of the monolithic Newmark-Newton step (REFERENCE.md §5.2).
+- Newmark's average acceleration (the trapezoidal rule) maps the imaginary axis onto the unit
+  circle, so a Floquet multiplier of the equilibrium crosses |mu| = 1 exactly where the linear
+  eigenvalue crosses Re = 0 (REFERENCE.md §5.3).
 
 Run: ``PYTHONPATH=. .venv/bin/python -m pytest tests/test_journal_bearing.py``.
 """
@@ -372,6 +375,7 @@ RIGID = dict(D=0.05, L=0.015, c=5e-5, mu=0.02)
 M_DISK, RHO, L_SHAFT, D_SHAFT = 5.0, 1e-3, 0.2, 0.05
 M_PER_BEARING = M_DISK + 0.5 * RHO * np.pi / 4 * D_SHAFT**2 * L_SHAFT
 W_RIGID = M_PER_BEARING * 9.81
+SHAFT_BETA = 4e-6  # s: a damping ratio beta w / 2 ~ 0.05 for the 24 400 rad/s bending mode
 
 
 def _rigid_rotor(**geometry):
@@ -381,7 +385,11 @@ def _rigid_rotor(**geometry):
     disks = [rj.DiskElement(n, M_DISK, 1e-3, 2e-3) for n in (0, 1)]
     geo = {**RIGID, **geometry}
     bearings = [rj.JournalBearing(n, **geo, load=W_RIGID, tag=f"journal {n}") for n in (0, 1)]
-    return rj.Rotor([rj.ShaftElement(L_SHAFT, 0.0, D_SHAFT, mat)], disks, [], nonlinear_elements=bearings)
+    # Stiffness-proportional shaft damping: zero on a rigid translation (the cylindrical whirl's
+    # reference is unchanged), it damps the bending mode (24 400 rad/s), which is otherwise
+    # undamped and puts a Floquet multiplier on the unit circle at every speed.
+    shaft = rj.ShaftElement(L_SHAFT, 0.0, D_SHAFT, mat, beta=SHAFT_BETA)
+    return rj.Rotor([shaft], disks, [], nonlinear_elements=bearings)
 
 
 def _reference_growth(speed, **geometry):
@@ -432,6 +440,18 @@ def test_rigid_rotor_modal():
     # program, so the check is inside jit), never NaN.
     with pytest.raises(Exception, match="journal bearing's static equilibrium was not found"):
         jax.block_until_ready(rj.modal(rotor, 0.0, num_modes=4).evalues)
+
+
+def test_floquet_onset_equals_linear_threshold():
+    """The nonlinear model (film force plus load) rests at the equilibrium that `matrices`
+    linearises about, and Newmark's average acceleration maps Re lambda = 0 onto |mu| = 1: so the
+    Floquet onset of a vanishing unbalance is the linear threshold. The unbalance (1e-8 kg m,
+    an orbit of ~1e-9 m = 2e-5 c) shifts it by O(amplitude^2); the shooting tolerance is loosened
+    to 1e-8 because the orbit's velocity scale is that small."""
+    res = rj.onset_speed(_rigid_rotor(), [rj.Unbalance(0, 1e-8)], (1100.0, 1300.0),
+                         settings=rj.ShootingSettings(tol=1e-8))
+    ref = _reference_threshold()
+    assert abs(float(res.speed) - ref) <= THRESHOLD_RTOL * ref, (float(res.speed), ref)
 
 
 @pytest.fixture(scope="module")

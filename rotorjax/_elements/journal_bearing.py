@@ -360,6 +360,15 @@ class JournalBearing(AbstractNonlinearElement):
                                   modified_sommerfeld=s_s, load=self.load,
                                   result=where(ok, RESULTS.successful, RESULTS.journal_equilibrium_failed))
 
+    def rest_position(self, speed):
+        """The static equilibrium (2,), m, at `speed` when `force` includes the load (else the
+        centre, where the film alone vanishes); the centre where the equilibrium fails (the
+        failure is reported by `matrices`)."""
+        if self.load is None or not self.apply_load:
+            return jnp.zeros(2)
+        eq = self.equilibrium(speed)
+        return jnp.where(eq.success, eq.position, 0.0)
+
     def linearise(self, speed):
         """``(equilibrium, K, C)`` at spin `speed` (rad/s): the `JournalEquilibrium` and the
         coefficients about it, ``K = -dF/dq`` (2, 2), N/m, and ``C = -dF/dq'`` (2, 2), N s/m,

@@ -18,6 +18,8 @@ The interface (`AbstractNonlinearElement`):
   position used by the linear analyses (`modal`, `critical_speeds`,
   `stability_threshold`, and the branch choice of a Floquet multiplier's
   frequency) (default: ``K = -dF/dq``, ``C = -dF/dq'``, ``M = -dF/dq''`` at 0);
+- ``rest_position(speed)``: where the force vanishes at rest (default the centre), added to
+  the linear response in the periodic solvers' starting guess;
 - ``eccentricity(q2)``: a fault measure; a value >= 1 stops the integrator with
   a fault report (a seal's or squeeze-film damper's ``|q2| / c``; 0 for laws
   that are defined everywhere);
@@ -68,6 +70,13 @@ class AbstractNonlinearElement(eqx.Module):
         ``F ~ -(K q + C q' + M q'')`` (N/m, N s/m, kg)."""
         jq, jqd, jqdd = self.force_jacobians(_zeros2(), _zeros2(), _zeros2(), speed)
         return -jq, -jqd, -jqdd
+
+    def rest_position(self, speed):
+        """The (2,) position, m, where the element's force vanishes at rest at `speed` (rad/s)
+        and about which `matrices` linearises: the centre (default); a loaded `JournalBearing`'s
+        static equilibrium. The periodic solvers' starting guess adds it to the linear response."""
+        del speed
+        return jnp.zeros(2)
 
     def eccentricity(self, q2):
         """The fault measure at displacement `q2`: >= 1 is a fault (default 0: none)."""

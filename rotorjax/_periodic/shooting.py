@@ -36,6 +36,7 @@ from .._integrate.stepper import AbstractTimeStepper, check_stepper
 from .._integrate.time_response import (_initial_record, _unpack, advance_guarded, integrate_period,
                                         integration_system)
 from .._infra.results import RESULTS, AbstractResults, is_successful, throw_if_failed, where
+from .._elements.nonlinear import AbstractNonlinearElement
 from .._model.dofs import translation_dofs
 from .._integrate.time_response import integrate_saved
 from .branch import AbstractBranchProblem
@@ -171,9 +172,15 @@ def shoot(F, y0, n, tol, max_iter):
 
 
 def linear_guess(rotor, speed, unbalance):
-    """``(q, q')`` at t = 0 of the linear steady-state unbalance response (seals linearised)."""
+    """``(q, q')`` at t = 0 of the linear steady-state unbalance response (seals linearised),
+    about the nonlinear elements' rest positions (a loaded journal bearing's equilibrium: the
+    linearisation point of `matrices`; elements that keep the default centre add nothing)."""
     Q = unbalance_response_core(rotor, jnp.atleast_1d(speed), tuple(unbalance)).response[0]
-    return jnp.concatenate([jnp.real(Q), jnp.real(1j * speed * Q)])
+    q = jnp.real(Q)
+    for e in rotor.nonlinear_forces:
+        if type(e).rest_position is not AbstractNonlinearElement.rest_position:
+            q = q.at[translation_dofs(e.n)].add(e.rest_position(speed))
+    return jnp.concatenate([q, jnp.real(1j * speed * Q)])
 
 
 def shoot_orbit(rotor, speed, unbalance, settings, x0=None):
