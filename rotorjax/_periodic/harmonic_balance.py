@@ -74,6 +74,7 @@ from jax import Array
 
 from .._infra.checks import check_speed, concrete
 from .._infra.compile import compiled
+from .._elements.nonlinear import AbstractNonlinearElement
 from .._model.dofs import translation_dofs
 from .._infra.implicit import implicit_root
 from .._integrate.newmark import linear_model, nonlinear_nodes
@@ -245,16 +246,21 @@ class HarmonicBalanceProblem(AbstractBranchProblem):
         return self.residual_at(self.operators(speed), x)
 
     def initial(self, speed):
-        """The linear response at harmonic 1, the nonlinear elements linearised at the centre."""
+        """The linear response at harmonic 1, the nonlinear elements linearised about their rest
+        positions (`AbstractNonlinearElement.rest_position`: the centre, or a loaded journal
+        bearing's equilibrium), which are the static term."""
         ops = self.operators(speed)
         n2 = len(ops.model.seal_dofs)
         w = ops.model.speed
         Zl = jnp.zeros((n2, n2), complex)
+        Q0 = jnp.zeros(n2, complex)
         for slot, e in zip(ops.model.slots, ops.model.seals):
             Ke, Ce, Me = e.matrices(w)
             Zl = Zl.at[2 * slot:2 * slot + 2, 2 * slot:2 * slot + 2].add(Ke - w**2 * Me + 1j * w * Ce)
+            if type(e).rest_position is not AbstractNonlinearElement.rest_position:
+                Q0 = Q0.at[2 * slot:2 * slot + 2].add(e.rest_position(w))
         Q2 = jnp.zeros((self.harmonics + 1, n2), complex).at[1].set(
-            jnp.linalg.solve(ops.S[1] + Zl, ops.Ft[1]))
+            jnp.linalg.solve(ops.S[1] + Zl, ops.Ft[1])).at[0].set(Q0)
         return self.pack(Q2)
 
     def state_of(self, Q, speed):
