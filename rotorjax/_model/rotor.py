@@ -50,13 +50,14 @@ class Rotor(eqx.Module):
       `AbstractNonlinearElement`); the linear analyses use their linearisation
       about the centred position.
     - `nonlinear_elements`: sequence of other nonlinear nodal forces
-      (`NodalForce`, `CubicSpring`, `RubContact`, `SqueezeFilmDamper`, any
-      `AbstractNonlinearElement`). Seals may be given here too: they join
-      `seal_elements` (in order after it). The time integrators, shooting,
-      Floquet, `onset_speed`, `harmonic_balance` and `continuation` apply them
-      as nonlinear forces; the linear analyses use their linearisation about
-      the centred rest position (``matrices``). Several nonlinear elements may
-      share a node: their forces add.
+      (`NodalForce`, `CubicSpring`, `RubContact`, `SqueezeFilmDamper`,
+      `JournalBearing`, any `AbstractNonlinearElement`). Seals may be given here
+      too: they join `seal_elements` (in order after it). The time integrators,
+      shooting, Floquet, `onset_speed`, `harmonic_balance` and `continuation`
+      apply them as nonlinear forces; the linear analyses use their linearisation
+      (``matrices``) about the centred rest position, or a loaded journal
+      bearing's static equilibrium. Several nonlinear elements may share a node:
+      their forces add.
 
     **Raises:** `ValueError` for an empty shaft, a shaft element whose ``n`` is
     below its predecessor's or leaves a gap (the message names the element and

@@ -80,8 +80,8 @@ _WHY = dict(
                  "one rotor-wide alpha, beta: every shaft element with that alpha and beta and every disk with "
                  "that alpha",
     nonlinear="a nonlinear nodal force has no ROSS equivalent (ROSS has no nonlinear elements); remove "
-              "it for the export (its linearisation at the centre is element.matrices(speed), which a "
-              "ross.BearingElement can hold)",
+              "it for the export (its linearisation, element.matrices(speed): at the centre, or at a "
+              "loaded JournalBearing's equilibrium, is what a ross.BearingElement can hold)",
 )
 
 
