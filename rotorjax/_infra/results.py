@@ -42,7 +42,8 @@ class RESULTS(eqx.Enumeration):
     # time integration (time_response, and every period integration built on it)
     seal_rub = (
         "a nonlinear element reached its limit (seal eccentricity >= 1: rub; squeeze-film damper "
-        "bottoming): reduce the unbalance, or read the result's message() for the node and time"
+        "bottoming; journal bearing wall contact): reduce the unbalance, or read the result's message() "
+        "for the node and time"
     )
     newton_failed = (
         "Newton did not converge on the nonlinear coordinates in one time step: reduce dt (raise "
@@ -116,6 +117,14 @@ class RESULTS(eqx.Enumeration):
     level1_no_forward_mode = (
         "no forward (or mixed) whirling mode among the num_modes modes at the analysed speed: raise "
         "num_modes"
+    )
+
+    # journal bearings (JournalBearing.equilibrium, and the linear analyses through its matrices)
+    journal_equilibrium_failed = (
+        "a journal bearing's static equilibrium was not found (Newton did not converge, or the "
+        "eccentricity ratio reached the wall, e >= 0.999: a load at zero or very low speed): raise "
+        "the speed above zero, lower the load, or raise the bearing's L, D or viscosity; read "
+        "JournalBearing.equilibrium(speed) for the eccentricity"
     )
 
     # critical speeds
