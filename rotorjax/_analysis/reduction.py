@@ -240,24 +240,40 @@ def build(rotor, speed, num_vectors, iterations, include_seals=True, unbalance=(
     X = jnp.linalg.qr(X[:, : min(X.shape[1], n)])[0]
     V, ev = _ritz(X, M0, K0)
     V = jax.lax.stop_gradient(V)
-    proj = lambda a: V.T @ a @ V
-    fields = ("M", "C", "G", "K", "K_v", "K_h")
-    structure = SystemMatrices(**{f: proj(getattr(st, f)) for f in fields}, speed=jnp.zeros(()))
+    structure, KhPf = _project(V, st, rotor.has_hysteretic_damping)
+    fields = _FIELDS
     XV = SystemMatrices(**{f: getattr(st0, f) @ V for f in fields}, speed=jnp.zeros(()))
     # M, C, K of shafts and disks are symmetric; G, K_v, K_h are not (skew)
     XtV = SystemMatrices(**{f: (getattr(st0, f).T @ V if f in ("G", "K_v", "K_h") else getattr(XV, f))
                             for f in fields}, speed=jnp.zeros(()))
-    if rotor.has_hysteretic_damping:
-        Pf = forward_projector(n // 4)
-        KhPf = V.T @ (st.K_h @ (Pf.real @ V)) + 1j * (V.T @ (st.K_h @ (Pf.imag @ V)))
-    else:
-        KhPf = jnp.zeros((V.shape[1], V.shape[1]), complex)
     return ReducedModel(V=V, omega=jnp.sign(ev) * jnp.sqrt(jnp.abs(ev)), kdiag=jax.lax.stop_gradient(ev + sigma),
                         structure=structure, XV=XV,
                         XtV=XtV, KhPf=KhPf, full=st0, Ks=jax.lax.stop_gradient(K0 + sigma * M0),
                         Kinv=jax.lax.stop_gradient(solve(jnp.eye(n))),
                         support_dofs=tuple(map(tuple, index.tolist())),
                         include_seals=include_seals)
+
+
+_FIELDS = ("M", "C", "G", "K", "K_v", "K_h")
+
+
+def _project(V, st, hysteretic):
+    """``(V^T X V for the structural matrices X, V^T K_h P_f V)`` of the basis `V` (n, m)."""
+    structure = SystemMatrices(**{f: V.T @ getattr(st, f) @ V for f in _FIELDS}, speed=jnp.zeros(()))
+    if hysteretic:
+        Pf = forward_projector(V.shape[0] // 4)
+        KhPf = V.T @ (st.K_h @ (Pf.real @ V)) + 1j * (V.T @ (st.K_h @ (Pf.imag @ V)))
+    else:
+        KhPf = jnp.zeros((V.shape[1], V.shape[1]), complex)
+    return structure, KhPf
+
+
+def reproject(model, rotor) -> ReducedModel:
+    """`model` with its speed-independent projections taken from `rotor` (same structure):
+    a basis built once on gradient-stopped values, with the derivatives of the projected
+    matrices with respect to `rotor` (the residual of an implicit-function derivative)."""
+    structure, KhPf = _project(model.V, assemble_structure(rotor), rotor.has_hysteretic_damping)
+    return eqx.tree_at(lambda m: (m.structure, m.KhPf), model, (structure, KhPf))
 
 
 def eigen_correction(model, rotor, speed, lam, z, w, sm_r, sign):

@@ -32,7 +32,9 @@ from .._model.assembly import assemble
 from .._infra.checks import InputTypeError, check_count, check_num_modes, check_speed_range
 from .._infra.results import where
 from .eigen import pencil_vectors
-from .modal import _normalise, _order, check_hysteretic, forward_projector, modal_core, state_matrix, whirl_measures
+from . import reduction as _reduction
+from .modal import (_modes, _normalise, _order, build_basis, check_hysteretic, forward_projector, modal_core,
+                    reduced_modal, state_matrix, whirl_measures)
 
 # A Newton correction larger than this (relative) after the bisection
 # means the growth rate jumps through zero instead of crossing it smoothly.
@@ -42,6 +44,9 @@ SMOOTH_CROSSING_RTOL = 1e-6
 BRACKET_RTOL = 1e-8
 # The neutral band's safety factor over the round-off estimate n eps rho (module docstring).
 NEUTRAL_EPS_MULTIPLE = 10.0
+# Modes examined by default on a reduced model (`ModalReduction`): the lowest ones, which a
+# basis of low-frequency modes holds (the full model examines all ``ndof``).
+REDUCED_THRESHOLD_MODES = 16
 
 
 def neutral_band(evalues, valid, n):
@@ -66,8 +71,9 @@ class AbstractThresholdMethod(eqx.Module):
         check_count(self.n_grid, type(self).__name__, "n_grid", 2)
 
     @abc.abstractmethod
-    def solve(self, rotor, lo, hi, num_modes, hysteretic) -> "StabilityThresholdResults":
-        """The threshold of `rotor` in ``(lo, hi)`` rad/s (arrays), compiled."""
+    def solve(self, rotor, lo, hi, num_modes, hysteretic, reduction=None) -> "StabilityThresholdResults":
+        """The threshold of `rotor` in ``(lo, hi)`` rad/s (arrays), compiled; `reduction`: ``None``
+        (the full model) or a `ModalReduction`."""
 
 
 class GridBisection(AbstractThresholdMethod):
@@ -85,8 +91,8 @@ class GridBisection(AbstractThresholdMethod):
     n_grid: int = eqx.field(static=True, default=64)
     bisections: int = eqx.field(static=True, default=60)
 
-    def solve(self, rotor, lo, hi, num_modes, hysteretic):
-        return _threshold_jit(rotor, lo, hi, self.n_grid, num_modes, hysteretic, self.bisections)
+    def solve(self, rotor, lo, hi, num_modes, hysteretic, reduction=None):
+        return _threshold_jit(rotor, lo, hi, self.n_grid, num_modes, hysteretic, self.bisections, reduction)
 
 
 class BatchNewton(AbstractThresholdMethod):
@@ -137,9 +143,9 @@ class BatchNewton(AbstractThresholdMethod):
     def __check_init__(self):
         check_count(self.max_iter, "BatchNewton", "max_iter", 1)
 
-    def solve(self, rotor, lo, hi, num_modes, hysteretic):
+    def solve(self, rotor, lo, hi, num_modes, hysteretic, reduction=None):
         return _threshold_batch_jit(rotor, lo, hi, self.n_grid, num_modes, hysteretic, self.max_iter,
-                                    float(self.rtol))
+                                    float(self.rtol), reduction)
 
 
 class StabilityThresholdResults(AbstractResults):
@@ -149,20 +155,38 @@ class StabilityThresholdResults(AbstractResults):
       the lower bound if unstable there, ``inf`` if only neutral; see `result`).
     - `whirl_frequency`: damped frequency of the mode that loses stability, rad/s.
     - `whirl`: its whirl code (+1 forward, -1 backward, 0 mixed).
+    - `error`: on a reduced model (`ModalReduction`), the estimated relative error
+      ``|d lambda| / |lambda|`` of the critical eigenvalue where the verdict is decided: at the
+      threshold; at the lower bound when unstable there; at the grid speed of the largest growth
+      rate when nothing crosses. 0 on the full model.
+    - `speed_error`: what that error makes of the threshold, ``|d lambda| / (|d Re lambda / dw| w)``
+      (relative; 0 where no threshold is returned and on the full model).
     - `result`: a `RESULTS` item: `RESULTS.successful`, `RESULTS.stable_in_range`,
       `RESULTS.neutral_in_range` (no mode unstable beyond round-off, but one neutral: module
-      docstring) or `RESULTS.unstable_at_start`; `success` and `message()` read it.
+      docstring), `RESULTS.unstable_at_start`, or `RESULTS.reduction_inaccurate` where `error`
+      or `speed_error` exceeds `ModalReduction.rtol`; `success` and `message()` read it.
     """
 
     speed: Array
     whirl_frequency: Array
     whirl: Array
+    error: Array
+    speed_error: Array
     result: RESULTS
 
 
-def growth_rate(rotor, speed, num_modes, hysteretic):
-    """Largest real part of the valid eigenvalues, 1/s, and the index of that mode."""
-    res = modal_core(rotor, speed, num_modes, hysteretic)
+def _modes_at(rotor, speed, num_modes, hysteretic, model=None, reduction=None):
+    """`modal_core` of the full model (`model` None) or of the reduced `model` (a `ReducedModel`
+    built once per call, with `reduction`'s `rtol`: the corrected eigenvalues, their errors)."""
+    if model is None:
+        return modal_core(rotor, speed, num_modes, hysteretic)
+    return reduced_modal(model, rotor, speed, num_modes, hysteretic, reduction.rtol)
+
+
+def growth_rate(rotor, speed, num_modes, hysteretic, model=None, reduction=None):
+    """Largest real part of the valid eigenvalues, 1/s, and the index of that mode (on the
+    reduced `model` when given: its corrected eigenvalues)."""
+    res = _modes_at(rotor, speed, num_modes, hysteretic, model, reduction)
     re = jnp.where(res.valid, res.evalues.real, -jnp.inf)
     j = jnp.argmax(jax.lax.stop_gradient(re))
     return re[j], res, j
@@ -176,10 +200,25 @@ def _excess(rotor, w, num_modes, hysteretic):
     return g - band, g + band
 
 
-def _threshold(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections):
-    rate = lambda w: _excess(rotor, w, num_modes, hysteretic)[0]
+def _galerkin_excess(rotor, w, num_modes, hysteretic, model):
+    """`_excess` of the reduced `model`'s own (Galerkin, uncorrected) eigenvalues: eigenvalues
+    only, a ``2 m`` square solve; the search's bracket, which the corrected Newton steps refine."""
+    lam, valid, *_ = _modes(model.at(rotor, w), rotor, min(num_modes, 2 * model.size), hysteretic, model.KhPf)
+    g = jnp.max(jnp.where(valid, lam.real, -jnp.inf))
+    band = neutral_band(lam, valid, 2 * model.size)
+    return g - band, g + band
+
+
+def _threshold(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections, excess=None):
+    """``(a, b, result, w_worst)``: the final bracket, the `RESULTS` item of the search and the
+    speed deciding the verdict when nothing crosses (the lower bound when unstable there, else
+    the grid speed of the largest growth rate). `excess`: the growth rate's function of the
+    speed (default `_excess` of the full model)."""
+    if excess is None:
+        excess = lambda w: _excess(rotor, w, num_modes, hysteretic)
+    rate = lambda w: excess(w)[0]
     grid = jnp.linspace(lo, hi, n_grid)
-    g, g_stable = jax.vmap(lambda w: _excess(rotor, w, num_modes, hysteretic))(grid)
+    g, g_stable = jax.vmap(excess)(grid)
     # Unstable means beyond the neutral band: the crossing is that of g - band (the Newton
     # correction after the bisection moves the root onto g = 0 itself, a round-off step).
     i, crossed = _bracket.first_crossing(g)
@@ -195,21 +234,25 @@ def _threshold(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections):
                                  (grid[i], grid[i + 1], 0))
     nothing = where(jnp.any(g_stable >= 0), RESULTS.neutral_in_range, RESULTS.stable_in_range)
     result = _bracket.crossing_result(g[0] >= 0, crossed, nothing)
-    return a, b, result
+    return a, b, result, jnp.where(g[0] >= 0, grid[0], grid[jnp.argmax(g)])
 
 
-def _checked(rotor, speed_range, num_modes, hysteretic, analysis):
-    """The arguments both methods share, checked: ``(num_modes, lo, hi)`` (default: every mode)."""
+def _checked(rotor, speed_range, num_modes, hysteretic, analysis, reduction="auto"):
+    """The arguments both methods share, checked: ``(num_modes, lo, hi, reduction)`` (default
+    modes: every mode of the full model, the lowest `REDUCED_THRESHOLD_MODES` of a reduced one)."""
     check_speed_range(speed_range, analysis, positive=False)
     if num_modes is not None:
         check_num_modes(num_modes, rotor, analysis)
     check_hysteretic(hysteretic, analysis)
+    reduction = _reduction.resolve(reduction, rotor, analysis)
     lo, hi = (jnp.asarray(v, dtype=float) for v in speed_range)
-    return rotor.ndof if num_modes is None else num_modes, lo, hi
+    if num_modes is None:
+        num_modes = rotor.ndof if reduction is None else min(REDUCED_THRESHOLD_MODES, rotor.ndof)
+    return num_modes, lo, hi, reduction
 
 
 def stability_threshold(rotor, speed_range, *, method=GridBisection(), num_modes=None,
-                        hysteretic="rotating_frame", throw=True) -> StabilityThresholdResults:
+                        hysteretic="rotating_frame", throw=True, reduction="auto") -> StabilityThresholdResults:
     """The lowest speed in `speed_range` where an eigenvalue crosses into Re > 0.
 
     The largest growth rate ``max Re lambda`` is evaluated on a grid of speeds to bracket the
@@ -226,43 +269,91 @@ def stability_threshold(rotor, speed_range, *, method=GridBisection(), num_modes
     (see `modal`), so forward modes whirling faster than the spin are damped by
     it, as they are physically.
 
+    **Reduced model.** With a `ModalReduction` (the default ``"auto"`` for rotors of more than
+    120 DOFs) one basis is built per call, at the middle of `speed_range` (the threshold may lie
+    anywhere in the range; the middle halves the largest distance from the reference to any
+    speed, and the attachment vectors represent the supports at the other speeds), and every
+    speed of the grid, the bisection and the Newton steps is solved on it. The threshold is the
+    first crossing of the largest growth rate of the retained modes' *corrected* eigenvalues
+    (`modal`'s residual correction); `StabilityThresholdResults.error` is the critical
+    eigenvalue's estimated error there and `speed_error` its effect on the speed, and where
+    either exceeds `ModalReduction.rtol` the result is `RESULTS.reduction_inaccurate`.
+    Only the `num_modes` lowest modes are examined (default 16): an instability of a mode
+    above what the basis holds is not seen by the reduced model; pass ``reduction=None`` to
+    examine every mode of the full model. Gradients are the implicit-function derivative of
+    the reduced threshold (the basis held, the projected matrices differentiated).
+
     **Arguments:**
 
     - `rotor`: a `Rotor`.
     - `speed_range`: ``(lo, hi)``, rad/s.
     - `method`: an `AbstractThresholdMethod` holding its settings: ``GridBisection(n_grid=64,
       bisections=60)`` (default) or ``BatchNewton(n_grid=8, max_iter=8, rtol=1e-8)``.
-    - `num_modes`: modes examined; default all of them (``ndof``).
+    - `num_modes`: modes examined; default all of them (``ndof``) on the full model, the
+      lowest 16 on a reduced one.
     - `hysteretic`: policy as in `modal`; the default ``"rotating_frame"`` is the package's
       policy (`rotorjax._analysis.modal`): forward modes faster than the spin are damped by
       ``eta_h``, as they are physically.
     - `throw`: raise `RuntimeError` when no crossing is bracketed, inside
       `jax.jit` too. Under `jax.vmap` one failing lane raises for the whole
       batch: pass ``throw=False`` there and inspect `result` per lane.
+    - `reduction`: ``None`` (the full model), ``"auto"`` (default: `ModalReduction()` above
+      120 DOFs) or a `ModalReduction` (its `num_vectors` default: ``num_modes + 16``).
 
     **Returns:** `StabilityThresholdResults`.
     """
     if not isinstance(method, AbstractThresholdMethod):
         raise InputTypeError(f"stability_threshold: method={method!r} is invalid: pass a threshold method, "
                              "rotorjax.GridBisection() (the default) or rotorjax.BatchNewton()")
-    num_modes, lo, hi = _checked(rotor, speed_range, num_modes, hysteretic, "stability_threshold")
-    res = method.solve(rotor, lo, hi, num_modes, hysteretic)
+    num_modes, lo, hi, reduction = _checked(rotor, speed_range, num_modes, hysteretic, "stability_threshold",
+                                            reduction)
+    res = method.solve(rotor, lo, hi, num_modes, hysteretic, reduction)
     return throw_if_failed(res, res.result, throw, lambda: (
         f"stability_threshold on speed_range=({float(lo)}, {float(hi)}) rad/s: " + res.message()))
 
 
+def _critical_mode(w, params):
+    """``(Re lambda_j(w), (error_j, |lambda_j|))`` of the critical mode ``j`` (carried as a float
+    in `params`, so that the residual closes over no traced value); on a reduced model its
+    projections are taken from the rotor in `params` (`reduction.reproject`), so that they
+    carry its derivatives."""
+    rotor, j, num_modes, hysteretic, model, reduction = params
+    if model is not None:
+        model = _reduction.reproject(model, rotor)
+    res = _modes_at(rotor, w, num_modes, hysteretic, model, reduction)
+    j = j.astype(int)
+    return res.evalues.real[j], (res.error[j], jnp.abs(res.evalues[j]))
+
+
 def _critical_growth(w, params):
-    """``Re lambda_j(w)`` of the critical mode ``j`` (carried as a float in `params`, so that the
-    residual closes over no traced value)."""
-    rotor, j, num_modes, hysteretic = params
-    return modal_core(rotor, w, num_modes, hysteretic).evalues.real[j.astype(int)]
+    """``Re lambda_j(w)`` of the critical mode (`_critical_mode`): the threshold's residual."""
+    return _critical_mode(w, params)[0]
+
+
+def _reference_basis(stopped, lo, hi, num_modes, reduction):
+    """The call's one `ReducedModel` (``None`` for the full model), built at the middle of the
+    range (`stability_threshold`: why)."""
+    if reduction is None:
+        return None
+    ref = jax.lax.stop_gradient(0.5 * (lo + hi))
+    return build_basis(stopped, ref, num_modes, reduction)
+
+
+def _verdict(result, error, speed_error, reduction):
+    """`result`, or `RESULTS.reduction_inaccurate` where an estimate exceeds the reduction's rtol."""
+    if reduction is None:
+        return result
+    bad = ~(error <= reduction.rtol) | ~(speed_error <= reduction.rtol)
+    return where(bad, RESULTS.reduction_inaccurate, result)
 
 
 @compiled
-def _threshold_jit(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections):
+def _threshold_jit(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections, reduction=None):
+    if reduction is not None:
+        return _threshold_reduced(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections, reduction)
     stopped = jax.lax.stop_gradient(rotor)
-    a, b, result = _threshold(stopped, jax.lax.stop_gradient(lo), jax.lax.stop_gradient(hi),
-                              n_grid, num_modes, hysteretic, bisections)
+    a, b, result, _ = _threshold(stopped, jax.lax.stop_gradient(lo), jax.lax.stop_gradient(hi),
+                                 n_grid, num_modes, hysteretic, bisections)
     w_star = jax.lax.stop_gradient(0.5 * (a + b))
     # The critical mode is read at the unstable end of the final bracket: where
     # the growth rate jumps (not a smooth crossing) the midpoint may be stable.
@@ -276,7 +367,7 @@ def _threshold_jit(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections):
     # (e.g. the hysteretic term changing sign at a critical speed) the onset is the jump
     # itself and the bisection value is returned, without a gradient (the slope is set
     # infinite there, so reverse mode gets 0, not 0 / slope).
-    growth = lambda w: jax.jvp(lambda v: _critical_growth(v, (stopped, j, num_modes, hysteretic)),
+    growth = lambda w: jax.jvp(lambda v: _critical_growth(v, (stopped, j, num_modes, hysteretic, None, None)),
                                (w,), (jnp.ones_like(w),))
     val, slope = growth(w_star)
     # The bisection converged on g = band (the edge of the neutral band): the crossing is smooth
@@ -292,12 +383,61 @@ def _threshold_jit(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections):
     # eigen-solve's forward derivative (implicit_root's jvp-based rule cannot be transposed
     # through the stop_gradient calls of a Black-Childs seal under vmap).
     root = implicit_scalar_root(_critical_growth, w_one, jnp.where(smooth, slope, jnp.inf),
-                                (rotor, j, num_modes, hysteretic))
+                                (rotor, j, num_modes, hysteretic, None, None))
     speed = jnp.where(smooth, root - delta, w_star)
     ok = is_successful(result)
     speed = jnp.where(ok, speed, jnp.where(result == RESULTS.unstable_at_start, lo, jnp.inf))
+    zero = jnp.zeros(())
     return StabilityThresholdResults(speed=speed, whirl_frequency=res.wd[j.astype(int)],
-                                     whirl=res.whirl[j.astype(int)], result=result)
+                                     whirl=res.whirl[j.astype(int)], error=zero, speed_error=zero, result=result)
+
+
+def _threshold_reduced(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections, reduction):
+    """`_threshold_jit` on the call's one reduced model (`stability_threshold`, "Reduced model").
+
+    The grid and the bisection bracket the crossing on the reduced model's own eigenvalues
+    (eigenvalues only, ``2 m`` square); two Newton steps on the critical mode's *corrected*
+    eigenvalue then move the root onto the corrected growth rate's zero (the first step from
+    the edge of the neutral band, the second round-off small), and the implicit-function
+    derivative is taken there, as on the full model."""
+    stopped = jax.lax.stop_gradient(rotor)
+    lo0, hi0 = jax.lax.stop_gradient(lo), jax.lax.stop_gradient(hi)
+    model = _reference_basis(stopped, lo0, hi0, num_modes, reduction)
+    excess = lambda w: _galerkin_excess(stopped, w, num_modes, hysteretic, model)
+    a, b, result, w_worst = _threshold(stopped, lo0, hi0, n_grid, num_modes, hysteretic, bisections, excess)
+    w_star = jax.lax.stop_gradient(0.5 * (a + b))
+    # the critical mode at the bracket's unstable end, and the one deciding a verdict without
+    # a crossing (its error is reported then): one vmapped corrected solve
+    _, res, jj = jax.vmap(lambda w: growth_rate(stopped, w, num_modes, hysteretic, model, reduction))(
+        jnp.stack([jax.lax.stop_gradient(b), w_worst]))
+    grid_error = res.error[1, jj[1]]
+    j = jnp.asarray(jj[0], float)
+    params = (stopped, j, num_modes, hysteretic, model, reduction)
+    r_star = excess(w_star)[0]  # the Galerkin rate the bisection converged on (~0 if smooth)
+
+    def newton(carry, it):
+        w, smooth = carry
+        val, slope, aux = jax.jvp(lambda v: _critical_mode(v, params), (w,), (jnp.ones_like(w),), has_aux=True)
+        smooth = jnp.where(it == 0, jnp.abs(r_star / slope) <= SMOOTH_CROSSING_RTOL * w_star, smooth)
+        w_next = jax.lax.stop_gradient(jnp.where(smooth, w - val / slope, w))
+        return (w_next, smooth), (w, val, slope, aux)
+
+    (_, smooth), (ws, vals, slopes, (errs, mags)) = jax.lax.scan(newton, (w_star, jnp.asarray(True)),
+                                                                 jnp.arange(2))
+    w_one, val, slope = ws[1], vals[1], slopes[1]
+    delta = val / slope
+    root = implicit_scalar_root(_critical_growth, w_one, jnp.where(smooth, slope, jnp.inf),
+                                (rotor, j, num_modes, hysteretic, model, reduction))
+    speed = jnp.where(smooth, root - delta, w_star)
+    ok = is_successful(result)
+    speed = jnp.where(ok, speed, jnp.where(result == RESULTS.unstable_at_start, lo, jnp.inf))
+    # the critical eigenvalue's error at the threshold (at w_one, a round-off step from it)
+    error = jnp.where(ok, errs[1], grid_error)
+    speed_error = jnp.where(ok, errs[1] * mags[1] / (jnp.abs(slope) * jnp.abs(jax.lax.stop_gradient(speed))), 0.0)
+    k = j.astype(int)
+    return StabilityThresholdResults(speed=speed, whirl_frequency=res.wd[0, k], whirl=res.whirl[0, k],
+                                     error=error, speed_error=speed_error,
+                                     result=_verdict(result, error, speed_error, reduction))
 
 
 # ---- the fixed-step formulation for batches (BatchNewton) ---------------------------------------
@@ -344,16 +484,17 @@ def _pencil_sign(rotor, hysteretic):
     return sign, shifted
 
 
-def _pencil(rotor, w, sign):
-    """``(M, D, K)`` at speed `w` (the stiffness with hysteretic sign `sign`)."""
-    sm = assemble(rotor, w)
+def _pencil(rotor, w, sign, model=None):
+    """``(M, D, K)`` at speed `w` (the stiffness with hysteretic sign `sign`), of the full model or
+    of the reduced `model` (size m)."""
+    sm = assemble(rotor, w) if model is None else model.at(rotor, w)
     return sm.M, sm.damping(), sm.stiffness(sign)
 
 
-def _grid_spectrum(rotor, w, sign, num_modes):
+def _grid_spectrum(rotor, w, sign, num_modes, model=None):
     """``(lam, valid)``: every eigenvalue (2 ndof,) at `w`, no vectors, and which are the
     `num_modes` oscillatory modes that `modal` keeps."""
-    M, D, K = _pencil(rotor, w, sign)
+    M, D, K = _pencil(rotor, w, sign, model)
     lam = jnp.linalg.eigvals(state_matrix(M, D, K))
     order, valid = _order(lam, num_modes)
     return lam, jnp.zeros(lam.shape, bool).at[order].set(valid)
@@ -385,26 +526,31 @@ def _correct(M, D, K, lam, v):
     return lam, v / scale, y * scale, residual
 
 
-def _rotating_shift(rotor, M, v, y, lam, w):
+def _rotating_shift(rotor, M, v, y, lam, w, model=None):
     """The rotating-frame shift of the tracked mode, ``2 w2^H M^-1 K_h P_f v`` for a mode
     whirling faster than the spin (``w2^H = y^H M``; see `modal._fast_forward_shift`), with
     `modal`'s first derivative (vectors and `M` held, ``M(p)^-1 K_h(p)`` differentiated)."""
-    sm = assemble(rotor, w)
-    B = jnp.linalg.solve(sm.M, sm.K_h).astype(complex) @ forward_projector(rotor.ndof // 4)
+    if model is None:
+        sm = assemble(rotor, w)
+        B = jnp.linalg.solve(sm.M, sm.K_h).astype(complex) @ forward_projector(rotor.ndof // 4)
+    else:
+        B = jnp.linalg.solve(model.at(rotor, w).M.astype(complex), model.KhPf)
     return jnp.where(lam.imag > w, 2 * (jnp.conj(y) @ M) @ B @ v, 0.0)
 
 
-def _shift_operator(rotor, shifted):
+def _shift_operator(rotor, shifted, model=None):
     """``K_h P_f`` (speed-independent): the shift's value is ``2 y^H K_h P_f v``, no solve."""
     if not shifted:
         return None
+    if model is not None:
+        return model.KhPf
     return assemble(rotor, 0.0).K_h.astype(complex) @ forward_projector(rotor.ndof // 4)
 
 
-def _newton_step(rotor, sign, KhPf, rtol, c):
+def _newton_step(rotor, sign, KhPf, rtol, c, model=None):
     """Evaluate the tracked mode at ``c.w`` and take one safeguarded Newton step on its growth
     rate; a converged lane keeps its state."""
-    (M, D, K), (dM, dD, dK) = jax.jvp(lambda w: _pencil(rotor, w, sign), (c.w,), (jnp.ones_like(c.w),))
+    (M, D, K), (dM, dD, dK) = jax.jvp(lambda w: _pencil(rotor, w, sign, model), (c.w,), (jnp.ones_like(c.w),))
     lam, v, y, residual = _correct(M, D, K, c.lam, c.v)
     dlam = -jnp.conj(y) @ ((lam**2 * dM + lam * dD + dK) @ v)  # d lambda / dw (perturbation formula)
     g = lam.real if KhPf is None else (lam + jnp.where(lam.imag > c.w, 2 * jnp.conj(y) @ (KhPf @ v), 0.0)).real
@@ -420,13 +566,14 @@ def _newton_step(rotor, sign, KhPf, rtol, c):
     return jax.tree_util.tree_map(lambda old, nw: jnp.where(c.converged, old, nw), c, new)
 
 
-def _batch_search(rotor, lo, hi, n_grid, num_modes, hysteretic, max_iter, rtol):
-    """The fixed-step search on stopped values: ``(StabilityThresholdResults, tracked state)``."""
+def _batch_search(rotor, lo, hi, n_grid, num_modes, hysteretic, max_iter, rtol, model=None):
+    """The fixed-step search on stopped values: ``(StabilityThresholdResults, tracked state)``
+    (on the reduced `model`'s Galerkin eigenvalues when given)."""
     sign, shifted = _pencil_sign(rotor, hysteretic)
     grid = jnp.linspace(lo, hi, n_grid)
-    lam, valid = jax.vmap(lambda w: _grid_spectrum(rotor, w, sign, num_modes))(grid)
+    lam, valid = jax.vmap(lambda w: _grid_spectrum(rotor, w, sign, num_modes, model))(grid)
     growth = jnp.max(jnp.where(valid, lam.real, -jnp.inf), axis=1)
-    band = neutral_band(lam, valid, 2 * rotor.ndof)
+    band = neutral_band(lam, valid, 2 * (rotor.ndof if model is None else model.size))
     # The first grid speed with a growth rate beyond the neutral band, its critical eigenvalue,
     # and the bracket below it (with the rotating-frame shift, the constant form's growth rate
     # bounds it from above, so a stable grid speed is stable; `_certify` checks the unstable end).
@@ -436,24 +583,24 @@ def _batch_search(rotor, lo, hi, n_grid, num_modes, hysteretic, max_iter, rtol):
     lam_b = lam[i, jnp.argmax(jnp.where(valid[i], lam[i].real, -jnp.inf))]
     b = grid[i]
     a = jnp.where(i > 0, grid[jnp.maximum(i - 1, 0)], b)
-    M, D, K = _pencil(rotor, b, sign)
+    M, D, K = _pencil(rotor, b, sign, model)
     v = pencil_vectors(M, D, K, lam_b[None])[0]
     nan = jnp.full((), jnp.nan)
     init = _Track(w=b, lam=lam_b, v=v, a=a, b=b, ga=growth[jnp.maximum(i - 1, 0)], gb=growth[i],
                   side=jnp.asarray(0), root=nan, slope=nan, lam_root=jnp.asarray(nan + 0j),
                   y=jnp.zeros_like(v), g0=nan, converged=jnp.asarray(False))
-    KhPf = _shift_operator(rotor, shifted)
-    c = jax.lax.fori_loop(0, max_iter, lambda _, c: _newton_step(rotor, sign, KhPf, rtol, c), init)
-    result = _certify(rotor, c, i, unstable, neutral, band[i], sign, num_modes)
+    KhPf = _shift_operator(rotor, shifted, model)
+    c = jax.lax.fori_loop(0, max_iter, lambda _, c: _newton_step(rotor, sign, KhPf, rtol, c, model), init)
+    result = _certify(rotor, c, i, unstable, neutral, band[i], sign, num_modes, model)
     return result, c, init
 
 
-def _certify(rotor, c, i, unstable, neutral, band, sign, num_modes):
+def _certify(rotor, c, i, unstable, neutral, band, sign, num_modes, model=None):
     """The `RESULTS` item of the search. A root counts only if the steps converged inside the
     grid's bracket, the tracked eigenvalue is one of the root's eigenvalues (an eigenvalue-only
     solve there) and every other kept mode is stable there: else the lane is marked failed
     (`RESULTS.threshold_unconfirmed`), never returned as a threshold."""
-    lam, valid = _grid_spectrum(rotor, jnp.where(jnp.isfinite(c.root), c.root, c.b), sign, num_modes)
+    lam, valid = _grid_spectrum(rotor, jnp.where(jnp.isfinite(c.root), c.root, c.b), sign, num_modes, model)
     k = jnp.argmin(jnp.abs(lam - c.lam_root))
     matched = jnp.abs(lam[k] - c.lam_root) <= EIGEN_MATCH_RTOL * jnp.abs(c.lam_root)
     others_stable = jnp.all(jnp.where(valid & (jnp.arange(lam.shape[0]) != k), lam.real <= band, True))
@@ -469,30 +616,60 @@ def _batch_residual(w, params):
     """``Re lambda`` of the tracked mode to first order about its converged pair: the eigenvalue
     perturbation formula ``-y^H P(lambda; w, p) v`` (plus the rotating-frame shift), for the
     implicit-function derivative of the root."""
-    rotor, lam, v, y, sign, shifted = params
-    M, D, K = _pencil(rotor, w, sign)
+    rotor, lam, v, y, sign, shifted, model = params
+    if model is not None:
+        model = _reduction.reproject(model, rotor)
+    M, D, K = _pencil(rotor, w, sign, model)
     r = lam - jnp.conj(y) @ ((lam**2 * M + lam * D + K) @ v)
     if shifted:
         M0 = jax.lax.stop_gradient(M)
-        r = r + _rotating_shift(rotor, M0, v, y, lam, w)
+        r = r + _rotating_shift(rotor, M0, v, y, lam, w, model)
     return r.real
 
 
 @compiled
-def _threshold_batch_jit(rotor, lo, hi, n_grid, num_modes, hysteretic, max_iter, rtol):
+def _threshold_batch_jit(rotor, lo, hi, n_grid, num_modes, hysteretic, max_iter, rtol, reduction=None):
     stopped = jax.lax.stop_gradient(rotor)
+    model = _reference_basis(stopped, lo, hi, num_modes, reduction)
     result, c, start = _batch_search(stopped, jax.lax.stop_gradient(lo), jax.lax.stop_gradient(hi), n_grid,
-                              num_modes, hysteretic, max_iter, rtol)
+                                     num_modes, hysteretic, max_iter, rtol, model)
     sign, shifted = _pencil_sign(rotor, hysteretic)
     ok = is_successful(result)
     # Failed lanes: finite placeholders (zero vectors, an infinite slope), so that their
     # derivative is 0 and not NaN in a batched gradient.
     w_star = jnp.where(ok, c.root, lo)
     lam, v, y = (jnp.where(ok, x, jnp.zeros_like(x)) for x in (c.lam_root, c.v, c.y))
+    error = speed_error = jnp.zeros(())
+    if model is not None:
+        # the corrected root (a failed lane keeps its placeholders; its result says it failed)
+        out = _corrected_root(stopped, model, c.root, c.lam_root, c.v, c.y, c.slope, sign, shifted)
+        w_star, lam, v, y, error, speed_error = (jnp.where(ok, x, p) for x, p in zip(
+            out, (w_star, lam, v, y, jnp.zeros(()), jnp.zeros(()))))
     root = implicit_root(_batch_residual, w_star, jnp.where(ok, c.slope, jnp.inf),
-                         (rotor, lam, v, y, sign, shifted))
+                         (rotor, lam, v, y, sign, shifted, model))
     speed = jnp.where(ok, root, jnp.where(result == RESULTS.unstable_at_start, lo, jnp.inf))
     # The critical mode: at the root, or at the grid's first unstable speed where none was found.
-    _, whirl = whirl_measures(_normalise(jnp.where(ok, c.v, start.v)[None]))
+    shape = jnp.where(ok, c.v, start.v)
+    _, whirl = whirl_measures(_normalise((shape if model is None else model.V @ shape)[None]))
     return StabilityThresholdResults(speed=speed, whirl_frequency=jnp.where(ok, c.lam_root, start.lam).imag,
-                                     whirl=whirl[0], result=result)
+                                     whirl=whirl[0], error=error, speed_error=speed_error,
+                                     result=_verdict(result, error, speed_error, reduction))
+
+
+def _corrected_root(rotor, model, w, lam, v, y, slope, sign, shifted):
+    """The root of the reduced model's *corrected* growth rate from the Galerkin root `w` (a
+    tracked pair ``lam, v, y`` there): the pair is made exact at `w` (`_correct`), its eigenvalue
+    corrected by the full model's residual (`reduction.eigen_correction`) and the root moved by
+    one Newton step on the correction (``Re d lambda / slope``, round-off small next to the
+    Galerkin root's own error). **Returns:** ``(root, lam, v, y, error, speed_error)``, the pair
+    that of `w`."""
+    M, D, K = _pencil(rotor, w, sign, model)
+    lam, v, y, _ = _correct(M, D, K, lam, v)
+    sm = jax.lax.stop_gradient(model.at(rotor, w))
+    dlam, rest = _reduction.eigen_correction(model, rotor, w, lam[None], v[None], jnp.conj(y)[None], sm, sign)
+    root = jax.lax.stop_gradient(w - dlam[0].real / slope)
+    total = lam + dlam[0]
+    if shifted:
+        total = total + _rotating_shift(rotor, M, v, y, lam, w, model)
+    error = rest[0] / jnp.abs(total)
+    return root, lam, v, y, error, rest[0] / (jnp.abs(slope) * jnp.abs(root))
