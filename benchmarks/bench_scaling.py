@@ -9,12 +9,16 @@ generated uniform rotor of 249 elements (1000 DOF; no ROSS run: minutes per call
 - ``modal(r, w, num_modes=16)`` vs ROSS ``run_modal(w, num_modes=32)`` (ROSS counts both signs);
 - ``campbell(r, 60 speeds, num_modes=8)`` vs ``run_campbell(speeds, frequencies=8)``;
 - ``unbalance_response(r, 400 speeds)`` vs ``run_unbalance_response``;
-- the compressor's ``stability_threshold`` (warm) as its own row.
+- the compressor's ``stability_threshold`` on 420-1150 rad/s as its own rows: the default
+  (reduced, ``reduction="auto"``) and the full model (``reduction=None``) as the baseline, each
+  warm and its first call (compile included; run first in this process).
 
 Prints one row per (analysis, model) with the ratio to ROSS, the log-log slope of rotorjax's
 cost against DOF (least squares over the models), and writes ``docs/figures/scaling.png``.
 
-    python benchmarks/bench_scaling.py [--repeat 3] [--no-ross] [--max-ndof 1000]
+    python benchmarks/bench_scaling.py [--repeat 3] [--no-ross] [--max-ndof 1000] [--threshold-only]
+
+``--threshold-only``: only the compressor's threshold rows (a fresh process, no ROSS calls).
 """
 
 import argparse
@@ -80,12 +84,32 @@ def models(max_ndof, with_ross):
     return [(n, r, (getattr(rs, ross)() if rs and ross else None), w, rng) for n, r, ross, w, rng in out]
 
 
+def threshold_rows(rotor, speed_range, repeat):
+    """The compressor's threshold rows: the default (reduced) path, then the full model."""
+    for label, reduction in (("default (reduced)", "auto"), ("full model", None)):
+        fn = lambda: rj.stability_threshold(rotor, speed_range, throw=False, reduction=reduction)
+        t0 = time.perf_counter()
+        res = jax.block_until_ready(fn())
+        first = time.perf_counter() - t0
+        t = best(fn, repeat)
+        print(f"{'stability_threshold':<20}{'compressor_example':<20}{rotor.ndof:>6}{t * 1e3:10.1f}ms"
+              f"   {label}, first call {first:.1f} s; speed {float(res.speed):.6g} rad/s, "
+              f"error estimate {float(res.error):.1e}: {res.message()[:40]}", flush=True)
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--repeat", type=int, default=3)
     p.add_argument("--no-ross", action="store_true")
     p.add_argument("--max-ndof", type=int, default=1000)
+    p.add_argument("--threshold-only", action="store_true")
     args = p.parse_args(argv)
+    if args.threshold_only:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            import ross
+            threshold_rows(rj.from_ross(ross.compressor_example()), (420.0, 1150.0), args.repeat)
+        return []
     rows = []
     print(f"{'analysis':<20}{'model':<20}{'ndof':>6}{'rotorjax':>12}{'ROSS 2.3':>12}{'ratio':>9}")
     for name, rotor, rrotor, w, (lo, hi) in models(args.max_ndof, not args.no_ross):
@@ -114,8 +138,7 @@ def main(argv=None):
             ross_s = f"{tr * 1e3:10.1f}ms" if tr else ""
             print(f"{analysis:<20}{name:<20}{rotor.ndof:>6}{t * 1e3:10.1f}ms{ross_s:>12}{ratio:>9}", flush=True)
         if name == "compressor_example":
-            t = best(lambda: rj.stability_threshold(rotor, (lo, hi), throw=False), args.repeat)
-            print(f"{'stability_threshold':<20}{name:<20}{rotor.ndof:>6}{t * 1e3:10.1f}ms", flush=True)
+            threshold_rows(rotor, (lo, hi), args.repeat)
     slopes = {}
     for analysis in ("modal", "campbell", "unbalance_response"):
         pts = np.array([(n, t) for a, _, n, t, _ in rows if a == analysis])

@@ -53,9 +53,11 @@ AUTO_NDOF = 120
 class ModalReduction(eqx.Module):
     """Strategy: solve the eigen-analyses on a pseudo-modal reduced model (module docstring).
 
-    - `num_vectors`: undamped-mode vectors in the basis (static int); ``None``: ``2 num_modes
-      + 16`` for a modal analysis, 40 for a forced response. The attachment vectors (two per
-      support and per unbalance node) come on top.
+    - `num_vectors`: undamped-mode vectors in the basis (static int); ``None``: ``num_modes
+      + 16`` for a modal analysis, a Campbell diagram and a stability threshold (16 modes
+      examined by default there), ``2 num_modes + 22`` for critical speeds (the candidates
+      of both whirls), 24 for a forced response. The attachment vectors (two per support and
+      per unbalance node) come on top.
     - `iterations`: block subspace-iteration steps (static int): mode ``j`` converges as
       ``(w_j / w_m)^(2 iterations)``.
     - `rtol`: the accuracy check: a mode (or forced response) whose estimated relative error

@@ -209,11 +209,12 @@ def _galerkin_excess(rotor, w, num_modes, hysteretic, model):
     return g - band, g + band
 
 
-def _threshold(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections, excess=None):
-    """``(a, b, result, w_worst)``: the final bracket, the `RESULTS` item of the search and the
-    speed deciding the verdict when nothing crosses (the lower bound when unstable there, else
-    the grid speed of the largest growth rate). `excess`: the growth rate's function of the
-    speed (default `_excess` of the full model)."""
+def _threshold(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections, excess=None, only_crossed=False):
+    """``(a, b, result, w_worst, r_last)``: the final bracket, the `RESULTS` item of the search,
+    the speed deciding the verdict when nothing crosses (the lower bound when unstable there,
+    else the grid speed of the largest growth rate) and the rate at the last bisection point.
+    `excess`: the growth rate's function of the speed (default `_excess` of the full model);
+    `only_crossed`: no bisection where the grid brackets no crossing (its bracket is then unused)."""
     if excess is None:
         excess = lambda w: _excess(rotor, w, num_modes, hysteretic)
     rate = lambda w: excess(w)[0]
@@ -224,17 +225,19 @@ def _threshold(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections, excess=
     i, crossed = _bracket.first_crossing(g)
 
     def bisect(c):
-        a, b, k = c
-        return *_bracket.bisect(a, b, rate(_bracket.midpoint(a, b)) < 0), k + 1
+        a, b, k, _ = c
+        r = rate(_bracket.midpoint(a, b))
+        return *_bracket.bisect(a, b, r < 0), k + 1, r
 
     # Bisection until the bracket is BRACKET_RTOL narrow (then the implicit-function
     # correction of a smooth crossing is exact to round-off), or `bisections` steps.
     narrow = lambda c: (c[1] - c[0]) <= BRACKET_RTOL * jnp.abs(c[1])
-    a, b, _ = jax.lax.while_loop(lambda c: (c[2] < bisections) & ~narrow(c), bisect,
-                                 (grid[i], grid[i + 1], 0))
+    go = crossed if only_crossed else True
+    a, b, _, r_last = jax.lax.while_loop(lambda c: go & (c[2] < bisections) & ~narrow(c), bisect,
+                                         (grid[i], grid[i + 1], 0, g[i + 1]))
     nothing = where(jnp.any(g_stable >= 0), RESULTS.neutral_in_range, RESULTS.stable_in_range)
     result = _bracket.crossing_result(g[0] >= 0, crossed, nothing)
-    return a, b, result, jnp.where(g[0] >= 0, grid[0], grid[jnp.argmax(g)])
+    return a, b, result, jnp.where(g[0] >= 0, grid[0], grid[jnp.argmax(g)]), r_last
 
 
 def _checked(rotor, speed_range, num_modes, hysteretic, analysis, reduction="auto"):
@@ -321,8 +324,10 @@ def _critical_mode(w, params):
     if model is not None:
         model = _reduction.reproject(model, rotor)
     res = _modes_at(rotor, w, num_modes, hysteretic, model, reduction)
-    j = j.astype(int)
-    return res.evalues.real[j], (res.error[j], jnp.abs(res.evalues[j]))
+    # j < 0: the mode of the largest growth rate (the search's first evaluation finds it)
+    re = jax.lax.stop_gradient(jnp.where(res.valid, res.evalues.real, -jnp.inf))
+    j = jnp.where(j < 0, jnp.argmax(re), j.astype(int))
+    return res.evalues.real[j], (res.error[j], jnp.abs(res.evalues[j]), j, res.wd[j], res.whirl[j])
 
 
 def _critical_growth(w, params):
@@ -352,7 +357,7 @@ def _threshold_jit(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections, red
     if reduction is not None:
         return _threshold_reduced(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections, reduction)
     stopped = jax.lax.stop_gradient(rotor)
-    a, b, result, _ = _threshold(stopped, jax.lax.stop_gradient(lo), jax.lax.stop_gradient(hi),
+    a, b, result, _, _ = _threshold(stopped, jax.lax.stop_gradient(lo), jax.lax.stop_gradient(hi),
                                  n_grid, num_modes, hysteretic, bisections)
     w_star = jax.lax.stop_gradient(0.5 * (a + b))
     # The critical mode is read at the unstable end of the final bracket: where
@@ -396,46 +401,49 @@ def _threshold_reduced(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections,
     """`_threshold_jit` on the call's one reduced model (`stability_threshold`, "Reduced model").
 
     The grid and the bisection bracket the crossing on the reduced model's own eigenvalues
-    (eigenvalues only, ``2 m`` square); two Newton steps on the critical mode's *corrected*
-    eigenvalue then move the root onto the corrected growth rate's zero (the first step from
-    the edge of the neutral band, the second round-off small), and the implicit-function
-    derivative is taken there, as on the full model."""
+    (eigenvalues only, ``2 m`` square; no bisection where nothing is bracketed). One loop of
+    three corrected evaluations follows (one compiled copy of the corrected analysis): the
+    critical mode at the bracket's unstable end (or, without a threshold, at the speed that
+    decides the verdict, whose error is then reported), then two Newton steps on its *corrected*
+    eigenvalue, which move the root onto the corrected growth rate's zero (the first from the
+    edge of the neutral band, the second round-off small); the implicit-function derivative is
+    taken there, as on the full model."""
     stopped = jax.lax.stop_gradient(rotor)
     lo0, hi0 = jax.lax.stop_gradient(lo), jax.lax.stop_gradient(hi)
     model = _reference_basis(stopped, lo0, hi0, num_modes, reduction)
     excess = lambda w: _galerkin_excess(stopped, w, num_modes, hysteretic, model)
-    a, b, result, w_worst = _threshold(stopped, lo0, hi0, n_grid, num_modes, hysteretic, bisections, excess)
+    a, b, result, w_worst, r_last = _threshold(stopped, lo0, hi0, n_grid, num_modes, hysteretic, bisections,
+                                               excess, only_crossed=True)
+    ok = is_successful(result)
     w_star = jax.lax.stop_gradient(0.5 * (a + b))
-    # the critical mode at the bracket's unstable end, and the one deciding a verdict without
-    # a crossing (its error is reported then): one vmapped corrected solve
-    _, res, jj = jax.vmap(lambda w: growth_rate(stopped, w, num_modes, hysteretic, model, reduction))(
-        jnp.stack([jax.lax.stop_gradient(b), w_worst]))
-    grid_error = res.error[1, jj[1]]
-    j = jnp.asarray(jj[0], float)
-    params = (stopped, j, num_modes, hysteretic, model, reduction)
-    r_star = excess(w_star)[0]  # the Galerkin rate the bisection converged on (~0 if smooth)
 
-    def newton(carry, it):
-        w, smooth = carry
+    def step(carry, it):
+        w, j, smooth = carry
+        params = (stopped, j, num_modes, hysteretic, model, reduction)
         val, slope, aux = jax.jvp(lambda v: _critical_mode(v, params), (w,), (jnp.ones_like(w),), has_aux=True)
-        smooth = jnp.where(it == 0, jnp.abs(r_star / slope) <= SMOOTH_CROSSING_RTOL * w_star, smooth)
-        w_next = jax.lax.stop_gradient(jnp.where(smooth, w - val / slope, w))
-        return (w_next, smooth), (w, val, slope, aux)
+        # The crossing is smooth when the bisection's last rate is round-off small (at a jump
+        # of the growth rate it is not, and the bisection value is returned; see _threshold_jit)
+        smooth = jnp.where(it == 1, jnp.abs(r_last / slope) <= SMOOTH_CROSSING_RTOL * w_star, smooth)
+        w_next = jnp.where(it == 0, w_star, jnp.where(smooth, w - val / slope, w))
+        j = jnp.where(it == 0, aux[2].astype(float), j)
+        return (jax.lax.stop_gradient(w_next), j, smooth), (val, slope, aux)
 
-    (_, smooth), (ws, vals, slopes, (errs, mags)) = jax.lax.scan(newton, (w_star, jnp.asarray(True)),
-                                                                 jnp.arange(2))
-    w_one, val, slope = ws[1], vals[1], slopes[1]
+    w0 = jax.lax.stop_gradient(jnp.where(ok, b, w_worst))
+    (_, j, smooth), (vals, slopes, aux) = jax.lax.scan(step, (w0, jnp.asarray(-1.0), jnp.asarray(True)),
+                                                       jnp.arange(3))
+    errs, mags, _, wds, whirls = aux
+    w_one = jnp.where(smooth, w_star - vals[1] / slopes[1], w_star)
+    val, slope = vals[2], slopes[2]
     delta = val / slope
-    root = implicit_scalar_root(_critical_growth, w_one, jnp.where(smooth, slope, jnp.inf),
+    root = implicit_scalar_root(_critical_growth, jax.lax.stop_gradient(w_one), jnp.where(smooth, slope, jnp.inf),
                                 (rotor, j, num_modes, hysteretic, model, reduction))
     speed = jnp.where(smooth, root - delta, w_star)
-    ok = is_successful(result)
     speed = jnp.where(ok, speed, jnp.where(result == RESULTS.unstable_at_start, lo, jnp.inf))
-    # the critical eigenvalue's error at the threshold (at w_one, a round-off step from it)
-    error = jnp.where(ok, errs[1], grid_error)
-    speed_error = jnp.where(ok, errs[1] * mags[1] / (jnp.abs(slope) * jnp.abs(jax.lax.stop_gradient(speed))), 0.0)
-    k = j.astype(int)
-    return StabilityThresholdResults(speed=speed, whirl_frequency=res.wd[0, k], whirl=res.whirl[0, k],
+    # the critical eigenvalue's error at the threshold (at w_one, a round-off step from it), or
+    # where the verdict is decided without one
+    error = jnp.where(ok, errs[2], errs[0])
+    speed_error = jnp.where(ok, errs[2] * mags[2] / (jnp.abs(slope) * jnp.abs(jax.lax.stop_gradient(speed))), 0.0)
+    return StabilityThresholdResults(speed=speed, whirl_frequency=wds[0], whirl=whirls[0],
                                      error=error, speed_error=speed_error,
                                      result=_verdict(result, error, speed_error, reduction))
 
