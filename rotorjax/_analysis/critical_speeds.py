@@ -20,10 +20,11 @@ DEGENERATE_RTOL = 1e-7
 GUESS_SPEED = 1.0
 # Largest Newton step, relative to the current speed.
 MAX_STEP = 0.2
-# Speed (rad/s) at which a reduced model's basis is built (`ModalReduction`): the roots are
-# not known before the search, and the attachment vectors of the supports represent their
-# coefficients at every speed; the estimates report a root the basis does not hold.
-REFERENCE_SPEED = 0.0
+# Speed (rad/s) at which a reduced model's basis is built (`ModalReduction`): where the search
+# starts (the roots are not known before it; a speed the full model's search evaluates too, so
+# inside any bearing table it accepts), the attachment vectors of the supports representing
+# their coefficients at the other speeds; the estimates report a root the basis does not hold.
+REFERENCE_SPEED = GUESS_SPEED
 
 
 class CriticalSpeedResults(AbstractResults):
@@ -179,7 +180,7 @@ def critical_speeds(rotor, num_modes=3, rtol=1e-10, max_iter=50, hysteretic="non
       sign flip exactly at the root, which Newton cannot converge across.
     - `reduction`: ``None`` (the full model), ``"auto"`` (default: `ModalReduction()` for
       rotors of more than 120 DOFs) or a `ModalReduction`: one basis per call, built at
-      `REFERENCE_SPEED` (the roots are not known before the search; the attachment vectors
+      `REFERENCE_SPEED`, 1 rad/s (the roots are not known before the search; the attachment vectors
       represent the supports at every speed), its `num_vectors` defaulting to ``2 num_modes
       + 22``; every Newton step solves the reduced model with `modal`'s corrected eigenvalues,
       and each root's estimated error is returned (`CriticalSpeedResults.error`,
