@@ -133,6 +133,8 @@ def analyse(args):
     data["critical_speeds"] = [dict(speed=float(w), converged=bool(c)) for w, c in zip(crit.speed, ok)]
     print("\nForward critical speeds (rad/s): " + ", ".join(
         f"{float(w):.2f}" + ("" if c else " (not converged)") for w, c in zip(crit.speed, ok)))
+    if not bool(crit.success) and bool(np.all(ok)):  # e.g. a reduced model's estimate above its rtol
+        print(f"  {crit.message()}")
     finite = np.asarray(crit.speed)[ok & np.isfinite(np.asarray(crit.speed))]
     top = args.max_speed or (1.2 * float(finite.max()) if finite.size else 1000.0)
     data["max_speed"] = top
