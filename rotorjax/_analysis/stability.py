@@ -15,6 +15,8 @@ rad/s) the round-off real parts stay below ``0.11 n eps rho``, so the factor 10 
 hundredfold margin; the band is a log dec of ``2 pi band / wd``, about 4e-10 for the README's
 first mode. A mode with a physical loss or gain lies far outside it: 1e-3 N s/m of bearing
 damping on that rotor puts its least-damped mode 240 times below it (`tests/test_everyday.py`).
+On a reduced model (`ModalReduction`) ``n`` is ``2 m``, the size of the reduced first-order
+matrix that is solved, and ``rho`` the largest of its examined modes.
 """
 
 import abc
@@ -115,6 +117,11 @@ class BatchNewton(AbstractThresholdMethod):
        perturbation formula; a converged lane stops changing.
     3. One eigenvalue-only solve at the root certifies it: the tracked eigenvalue is one of
        the eigenvalues there and every other mode is stable.
+
+    On a reduced model (`stability_threshold`'s `reduction`) the three steps run on the
+    reduced pencil (size ``m``: LUs of size ``m + 1``), and the certified root then takes one
+    Newton step on the tracked mode's eigenvalue corrected by the full model's residual, whose
+    error estimate is returned (`StabilityThresholdResults.error`, `speed_error`).
 
     Where the grid is fine enough for both, it gives `GridBisection`'s root (to round-off,
     ~1e-12 relative) and its gradient (the implicit function theorem on the critical
