@@ -226,7 +226,10 @@ def _threshold(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections, excess=
         excess = lambda w: _excess(rotor, w, num_modes, hysteretic)
     rate = lambda w: excess(w)[0]
     grid = jnp.linspace(lo, hi, n_grid)
-    g, g_stable = jax.vmap(excess)(grid)
+    # One evaluation at a time (`lax.map`): one compiled copy of the eigen-solve, shared in
+    # shape with the bisection's, where a vmap compiled a batched copy besides it (the LAPACK
+    # calls loop over a batch anyway, so the run time is the same).
+    g, g_stable = jax.lax.map(excess, grid)
     # Unstable means beyond the neutral band: the crossing is that of g - band (the Newton
     # correction after the bisection moves the root onto g = 0 itself, a round-off step).
     i, crossed = _bracket.first_crossing(g)
@@ -381,14 +384,21 @@ def _threshold_jit(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections, red
     # infinite there, so reverse mode gets 0, not 0 / slope).
     growth = lambda w: jax.jvp(lambda v: _critical_growth(v, (stopped, j, num_modes, hysteretic, None, None)),
                                (w,), (jnp.ones_like(w),))
-    val, slope = growth(w_star)
     # The bisection converged on g = band (the edge of the neutral band): the crossing is smooth
     # when g - band is round-off small at w_star. A first Newton step then goes on to g = 0 (a
     # step of band / slope, up to ~1e-4 relative on stiffly supported rotors, whose large
-    # max|lambda| widens the band), and the implicit-function derivative is taken there.
-    smooth = jnp.abs((val - band) / slope) <= SMOOTH_CROSSING_RTOL * w_star
-    w_one = jax.lax.stop_gradient(jnp.where(smooth, w_star - val / slope, w_star))
-    val, slope = growth(w_one)
+    # max|lambda| widens the band), and the implicit-function derivative is taken there. The two
+    # evaluations (at w_star, then at w_one) are one loop body: one compiled copy of the
+    # eigen-solve and its derivative instead of two.
+    def newton(carry, it):
+        w, smooth = carry
+        val, slope = growth(w)
+        smooth = jnp.where(it == 0, jnp.abs((val - band) / slope) <= SMOOTH_CROSSING_RTOL * w_star, smooth)
+        w_next = jnp.where(it == 0, jnp.where(smooth, w_star - val / slope, w_star), w)
+        return (jax.lax.stop_gradient(w_next), smooth), (val, slope)
+
+    (w_one, smooth), (vals, slopes) = jax.lax.scan(newton, (w_star, jnp.array(False)), jnp.arange(2))
+    val, slope = vals[1], slopes[1]
     delta = val / slope
     # implicit_scalar_root: its rule is a dot product with a separately compiled gradient of
     # the growth rate, so reverse mode through a vmapped threshold needs no transpose of the
