@@ -20,6 +20,8 @@ import pytest
 import rotorjax as rj
 from rotorjax._infra.results import RESULTS
 
+from random_rotors import random_rotor as _rotor
+
 # ---- tolerances (each named once) ------------------------------------------
 # The issue's contract: retained modes within 1e-6 (relative) in wn and log dec, the
 # unbalance response within 1e-6 of its peak. Log dec: relative to max(|log dec|, 0.01)
@@ -35,24 +37,6 @@ FD_STEP = 1e-6
 
 # a basis of 24 undamped-mode vectors (+ two attachment vectors per support): 28 of 44 DOFs
 SMALL = rj.ModalReduction(num_vectors=24)
-
-
-def _rotor(seed, *, tabulated=True, eta_v=0.0, eta_h=0.0, n_el=10):
-    """A random rotor: shaft of `n_el` elements, two disks, two cross-coupled bearings
-    (speed tables when `tabulated`), internal damping `eta_v`, `eta_h`."""
-    rng = np.random.default_rng(seed)
-    steel = rj.Material(rho=7810.0, E=211e9, G_s=81.2e9)
-    shaft = [rj.ShaftElement(float(rng.uniform(0.08, 0.15)), idl=0.0, odl=float(rng.uniform(0.04, 0.07)),
-                             material=steel, eta_v=eta_v, eta_h=eta_h) for _ in range(n_el)]
-    disks = [rj.DiskElement.from_geometry(n=int(n), material=steel, width=0.05, i_d=0.05,
-                                          o_d=float(rng.uniform(0.2, 0.35))) for n in (3, n_el - 3)]
-    freq = np.array([0.0, 500.0, 1000.0, 2000.0])
-    k = float(rng.uniform(2e7, 8e7))
-    kw = dict(frequency=freq, kxx=k * (1 + 0.3 * freq / 2000), kyy=1.2 * k * (1 + 0.2 * freq / 2000),
-              kxy=0.05 * k * freq / 2000, kyx=-0.05 * k * freq / 2000, cxx=float(rng.uniform(1e3, 5e3)) + 0 * freq,
-              extrapolation="hold") if tabulated else dict(kxx=k, kyy=1.2 * k, kxy=0.05 * k, cxx=2e3)
-    bearings = [rj.BearingElement(0, **kw), rj.BearingElement(n_el, **kw)]
-    return rj.Rotor(shaft, disks, bearings)
 
 
 def _assert_modes_agree(red, full):

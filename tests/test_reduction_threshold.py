@@ -20,6 +20,8 @@ import pytest
 import rotorjax as rj
 from rotorjax._infra.results import RESULTS
 
+from random_rotors import random_rotor
+
 # ---- tolerances (each named once) ------------------------------------------
 # The issue's contract: the reduced analyses within 1e-6 (relative) of the full model.
 REDUCED_RTOL = 1e-6
@@ -45,23 +47,9 @@ NUM_MODES = 8
 
 
 def _rotor(seed=0, scale=1.0):
-    """A random rotor (`tests/test_reduction.py`'s builder, no internal damping): a shaft of ten
-    elements, two disks, two cross-coupled bearings tabulated against speed; `scale` multiplies
-    the first bearing's coefficients (the parameter of the gradient test)."""
-    rng = np.random.default_rng(seed)
-    steel = rj.Material(rho=7810.0, E=211e9, G_s=81.2e9)
-    n_el = 10
-    shaft = [rj.ShaftElement(float(rng.uniform(0.08, 0.15)), idl=0.0, odl=float(rng.uniform(0.04, 0.07)),
-                             material=steel) for _ in range(n_el)]
-    disks = [rj.DiskElement.from_geometry(n=int(n), material=steel, width=0.05, i_d=0.05,
-                                          o_d=float(rng.uniform(0.2, 0.35))) for n in (3, n_el - 3)]
-    freq = np.array([0.0, 500.0, 1000.0, 2000.0])
-    k = float(rng.uniform(2e7, 8e7))
-    kw = dict(frequency=freq, kxx=k * (1 + 0.3 * freq / 2000), kyy=1.2 * k * (1 + 0.2 * freq / 2000),
-              kxy=0.05 * k * freq / 2000, kyx=-0.05 * k * freq / 2000, cxx=float(rng.uniform(1e3, 5e3)) + 0 * freq,
-              extrapolation="hold")
-    rotor = rj.Rotor(shaft, disks, [rj.BearingElement(0, **kw), rj.BearingElement(n_el, **kw)])
-    return _scaled(rotor, scale)
+    """`tests/random_rotors.py`'s rotor (tabulated cross-coupled bearings, no internal damping);
+    `scale` multiplies the first bearing's coefficients (the parameter of the gradient test)."""
+    return _scaled(random_rotor(seed), scale)
 
 
 def _scaled(rotor, scale):
