@@ -39,8 +39,9 @@ rs = pytest.importorskip("ross")
 # The bound, for every comparison below. Both codes solve the same undamped (UCS) or damped
 # (Level I) eigenproblem on the same element matrices (~1e-15, tests/test_ross.py) and the same
 # tables at their speeds; the roots on both sides are converged far below it (rotorjax: rtol 1e-10
-# in the UCS, 1e-12 of the range for Q_0; ROSS's brentq: 4 eps). Observed: see the report in the
-# commit that added this file.
+# in the UCS, 1e-12 of the range for Q_0; ROSS's brentq: 4 eps). Observed (2026-12-21): UCS grid
+# frequencies 1.8e-10, intersections 8e-12 (stiffness) and 1.4e-11 (speed); Level I sweep 1.4e-11
+# (of the largest |log dec|), Q_0 3.6e-12, whirl frequency at Q_0 2.3e-12.
 ROSS_RTOL = 1e-6
 # The stiffness grid: the same log-spaced numbers computed in another order.
 GRID_RTOL = 1e-14
