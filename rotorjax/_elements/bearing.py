@@ -147,6 +147,14 @@ def interp_rows(x, xp, fp):
     return jnp.where(x > xp[-1], fp[:, -1], f)
 
 
+def tabulated_group_key(bearing):
+    """The structure `tabulated_blocks` interpolates together: tabulated `BearingElement`s of one
+    table length share one interpolation (None for any other support)."""
+    if type(bearing) is not BearingElement or bearing.frequency is None:
+        return None
+    return bearing.frequency.shape[0]
+
+
 def tabulated_blocks(bearings, speed):
     """``matrices(speed)`` of tabulated `BearingElement`s of one table length, together.
 

@@ -6,9 +6,14 @@ import numpy as np
 from jax import Array
 
 from .dofs import node_dofs, translation_dofs
-from .._elements.bearing import BearingElement, tabulated_blocks
+from .._elements.bearing import tabulated_blocks, tabulated_group_key
 from .._elements.journal_bearing import journal_blocks, journal_group_key
 from .._elements.shaft import shaft_matrices, stack_shafts
+
+
+# (group key, rule) of the supports `support_blocks` evaluates together: the key is None for a
+# support outside the kind, and supports with one key share one evaluation of the rule.
+_GROUPED = ((tabulated_group_key, tabulated_blocks), (journal_group_key, journal_blocks))
 
 
 class SystemMatrices(eqx.Module):
@@ -116,23 +121,19 @@ def support_blocks(rotor, speed, include_seals=True):
     if not supports:
         z = jnp.zeros((0, 2, 2))
         return index, (z, z, z)
-    # tabulated bearings of one table length are interpolated together (`tabulated_blocks`)
+    # Supports of one structure are evaluated together by their kind's rule: tabulated bearings
+    # of one table length (one interpolation), journal bearings (one vectorised equilibrium).
     groups = {}
     for i, b in enumerate(supports):
-        if type(b) is BearingElement and b.frequency is not None:
-            groups.setdefault(b.frequency.shape[0], []).append(i)
-    groups = [g for g in groups.values() if len(g) > 1]
-    # journal bearings of one structure: one vectorised equilibrium and linearisation (`journal_blocks`)
-    journals = {}
-    for i, b in enumerate(supports):
-        if journal_group_key(b) is not None:
-            journals.setdefault(journal_group_key(b), []).append(i)
-    journals = [g for g in journals.values() if len(g) > 1]
-    grouped = {i for g in groups + journals for i in g}
+        for kind, (key, _) in enumerate(_GROUPED):
+            if (k := key(b)) is not None:
+                groups.setdefault((kind, k), []).append(i)
+    groups = {k: g for k, g in groups.items() if len(g) > 1}
+    grouped = {i for g in groups.values() for i in g}
     blocks = [None if i in grouped else tuple(jnp.asarray(m, dtype=float) for m in b.matrices(speed))
               for i, b in enumerate(supports)]
-    for g, rule in [(g, tabulated_blocks) for g in groups] + [(g, journal_blocks) for g in journals]:
-        for i, *kcm in zip(g, *rule([supports[i] for i in g], speed)):
+    for (kind, _), g in groups.items():
+        for i, *kcm in zip(g, *_GROUPED[kind][1]([supports[i] for i in g], speed)):
             blocks[i] = kcm
     return index, tuple(jnp.stack([b[k] for b in blocks]) for k in range(3))
 
