@@ -331,6 +331,32 @@ def export_example(args):
     return 0
 
 
+def _mb(n):
+    return f"{n / 2**20:.1f} MB"
+
+
+def cache(args):
+    """``rotorjax cache info`` / ``rotorjax cache clear``."""
+    from rotorjax._infra.cache import CACHE_ENV, cache_clear, cache_info
+    from rotorjax._infra.kept import MAX_ENV
+
+    if args.action == "clear":
+        files, size = cache_clear()
+        print(f"rotorjax cache cleared: {files} files, {_mb(size)}")
+        return 0
+    info = cache_info()
+    if info["directory"] is None:
+        print(f"rotorjax cache: off ({CACHE_ENV})")
+        return 0
+    print(f"rotorjax cache: {info['directory']} (${CACHE_ENV} moves it; {CACHE_ENV}=off turns it off)")
+    print(f"  this machine and JAX version: {info['host']}")
+    print(f"    compiled programs (XLA): {info['compiled_files']} files, {_mb(info['compiled_bytes'])}")
+    print(f"    kept traced programs (jax.export): {info['kept']}, {_mb(info['kept_bytes'])} of the "
+          f"{_mb(info['max_bytes'])} bound ({MAX_ENV}); {info['not_kept']} structures not keepable")
+    print(f"  other machines and JAX versions: {info['other_folders']} folders, {_mb(info['other_bytes'])}")
+    return 0
+
+
 def _parser():
     parser = argparse.ArgumentParser(prog="rotorjax", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -383,6 +409,10 @@ def _parser():
     e.add_argument("file", type=Path, help="the file to write (.toml or .json)")
     e.add_argument("--k", type=float, default=6.5e7, help="turbopump: turbine-end support stiffness, N/m")
     e.add_argument("--no-seal", dest="seal", action="store_false", help="turbopump: leave the seal out")
+    c = sub.add_parser("cache", help="what the compilation cache and the kept programs hold, or empty them",
+                       description="The cache: $ROTORJAX_CACHE_DIR, else $XDG_CACHE_HOME/rotorjax, else "
+                                   "~/.cache/rotorjax (README, 'Speed').")
+    c.add_argument("action", choices=("info", "clear"))
     pp = sub.add_parser("paper", help="the paper's Tables 2-3 and Figs. 2-12 (reduced with --quick)")
     pp.add_argument("--out", type=Path, default=Path("paper_out"), help="folder for the figures")
     pp.add_argument("--quick", action="store_true", help="reduced sizes (CI)")
@@ -406,7 +436,7 @@ def main(argv=None):
         args.k_given = args.k is not None
         args.k = 6.5e7 if args.k is None else args.k
     run = {None: analyse, "analyse": analyse, "onset": onset, "audit": audit,
-           "export-example": export_example}[args.command]
+           "export-example": export_example, "cache": cache}[args.command]
     try:
         return run(args)
     except _UsageError as err:

@@ -98,3 +98,73 @@ def enable_persistent_cache():
     jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
     jax.config.update("jax_persistent_cache_min_entry_size_bytes", -1)
     return path
+
+
+def _folder_size(path):
+    files, size = 0, 0
+    for folder, _, names in os.walk(path):
+        for name in names:
+            try:
+                size += os.path.getsize(os.path.join(folder, name))
+                files += 1
+            except OSError:  # removed meanwhile by another process
+                pass
+    return files, size
+
+
+def cache_info():
+    """What the cache holds, as a dict (``rotorjax cache info`` prints it).
+
+    Keys: ``directory`` (the base, None when off), ``host`` (this machine's and JAX
+    version's sub-directory), ``compiled_files`` / ``compiled_bytes`` (XLA's programs),
+    ``kept`` / ``not_kept`` / ``kept_bytes`` (the kept traced programs and the structures
+    marked as not keepable, `_infra/kept.py`), ``max_bytes`` (their bound),
+    ``other_folders`` / ``other_bytes`` (other machines and JAX versions).
+    """
+    from . import kept
+
+    base = cache_directory()
+    info = {"directory": base, "host": None, "compiled_files": 0, "compiled_bytes": 0, "kept": 0,
+            "not_kept": 0, "kept_bytes": 0, "max_bytes": kept.max_bytes(), "other_folders": 0,
+            "other_bytes": 0}
+    if base is None or not os.path.isdir(base):
+        return info
+    host = host_tag()
+    info["host"] = os.path.join(base, host)
+    for entry in os.scandir(base):
+        if not entry.is_dir():
+            continue
+        if entry.name != host:
+            info["other_folders"] += 1
+            info["other_bytes"] += _folder_size(entry.path)[1]
+            continue
+        for path, size, _ in kept.entries(os.path.join(entry.path, kept.KEPT_SUBDIR)):
+            info["not_kept" if path.endswith(".none") else "kept"] += 1
+            info["kept_bytes"] += size
+        files, size = _folder_size(entry.path)
+        kept_files = info["kept"] + info["not_kept"]
+        info["compiled_files"], info["compiled_bytes"] = files - kept_files, size - info["kept_bytes"]
+    return info
+
+
+def cache_clear():
+    """Removes everything in the cache directory (every machine's and version's entries).
+
+    **Returns:** ``(files, bytes)`` removed. Safe while other processes run: they
+    rebuild what they miss.
+    """
+    import shutil
+
+    base = cache_directory()
+    if base is None or not os.path.isdir(base):
+        return 0, 0
+    files, size = _folder_size(base)
+    for entry in os.scandir(base):
+        if entry.is_dir() and not entry.is_symlink():
+            shutil.rmtree(entry.path, ignore_errors=True)
+        else:
+            try:
+                os.unlink(entry.path)
+            except OSError:
+                pass
+    return files, size

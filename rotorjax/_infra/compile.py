@@ -9,6 +9,10 @@ physical values (Python and NumPy floats and complex numbers, NumPy float
 arrays) to JAX arrays before the compiled core; integers, booleans and strings
 stay static. Inside a user's own `jax.jit`, `jax.vmap`, `jax.grad` or
 `jax.jacfwd` the inner compilation is inlined, so nothing changes there.
+
+A plain call (no tracer among the arguments) runs the core's *kept* program
+when the persistent cache is on (`_infra/kept.py`): traced once per structure
+and kept on disk by `jax.export`, so that a new process skips tracing too.
 """
 
 import functools
@@ -17,6 +21,8 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
+
+from . import kept
 
 def _promote_leaf(x):
     if isinstance(x, (bool, np.bool_)):
@@ -44,6 +50,6 @@ def compiled(fn):
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
         args, kwargs = promote((args, kwargs))
-        return jitted(*args, **kwargs)
+        return kept.call(fn, jitted, args, kwargs)
 
     return wrapper
