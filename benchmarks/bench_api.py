@@ -39,7 +39,9 @@ Children (each run twice, empty then warm cache):
    and ``floquet`` at 4000 rad/s, and ``time_response`` of the turbopump with its seal
    (4000 rad/s, 20 periods, dt = T/64), no targets.
 
-Then ``rotorjax paper --quick --out DIR --json DIR/paper.json`` as a subprocess, empty then
+Then ``rotorjax onset MODEL`` on the turbopump's model file (``rotorjax export-example``) twice,
+one new cache: the second run is what a user re-running the command gets (target <= 5 s). Then
+``rotorjax paper --quick --out DIR --json DIR/paper.json`` as a subprocess, empty then
 warm cache (``--skip-paper`` skips it), and with ``--full`` ``rotorjax paper --out DIR`` with
 an empty cache. A first call's time covers the call alone: the rotor is built before it and
 timed as its own row, except where the target's expression builds the rotor inside the call
@@ -394,6 +396,33 @@ def _rotorjax_cmd():
     return [found] if found else [sys.executable, "-m", "rotorjax"]
 
 
+def run_onset_cli(cache_dir, timeout, logdir):
+    """``rotorjax onset MODEL`` twice on the turbopump's model file, one cache: (first, second)."""
+    out = tempfile.mkdtemp(prefix="bench_api_onset_")
+    model = os.path.join(out, "turbopump.toml")
+    subprocess.run(_rotorjax_cmd() + ["export-example", "turbopump", model], env=_child_env(cache_dir),
+                   check=True, capture_output=True)
+    runs = []
+    for tag in ("first", "second"):
+        cmd = _rotorjax_cmd() + ["onset", model, "--out", os.path.join(out, tag)]
+        err_path = Path(logdir) / f"onset-cli-{tag}.stderr"
+        print(f"[bench_api] {' '.join(cmd)} ({tag}) ...", file=sys.stderr, flush=True)
+        t0 = _now()
+        with open(err_path, "w") as err:
+            try:
+                rc = subprocess.run(cmd, env=_child_env(cache_dir), stdout=subprocess.DEVNULL,
+                                    stderr=err, timeout=timeout).returncode
+            except subprocess.TimeoutExpired:
+                rc = "timeout"
+        info = {"cmd": cmd, "rc": rc, "wall": _now() - t0}
+        if rc != 0:
+            info["error"] = f"rotorjax onset ({tag}) failed (rc {rc}); stderr tail:\n{_tail(err_path)}"
+        print(f"[bench_api] onset CLI {tag}: {info['wall']:.1f} s (rc {rc})", file=sys.stderr, flush=True)
+        runs.append(info)
+    shutil.rmtree(out, ignore_errors=True)
+    return runs
+
+
 def run_paper(quick, cache_dir, timeout, logdir, tag):
     out = tempfile.mkdtemp(prefix=f"bench_api_paper_{tag}_")
     cmd = _rotorjax_cmd() + ["paper"] + (["--quick"] if quick else []) + ["--out", out]
@@ -426,21 +455,23 @@ def run_paper(quick, cache_dir, timeout, logdir, tag):
 # A target is (column, op, value, text): column "first" / "cached" (s), "warm" (s), "ratio" (x).
 ROWS = [
     ("import rotorjax", "linear", "import rotorjax", None, []),
-    ("modal(ex, 500.0, num_modes=12)", "linear", "modal", None, [("ratio", ">=", 3.0, ">=3x ROSS")]),
-    ("campbell(ex, 30 speeds)", "linear", "campbell", None, [("ratio", ">=", 30.0, ">=30x ROSS")]),
+    ("modal(ex, 500.0, num_modes=12)", "linear", "modal", None,
+     [("cached", "<=", 0.3, "warm cache<=0.3s"), ("ratio", ">=", 10.0, ">=10x ROSS")]),
+    ("campbell(ex, 30 speeds)", "linear", "campbell", None,
+     [("cached", "<=", 0.3, "warm cache<=0.3s"), ("ratio", ">=", 30.0, ">=30x ROSS")]),
     ("unbalance_response(ex, 200 speeds)", "linear", "unbalance_response", None,
-     [("ratio", ">=", 30.0, ">=30x ROSS")]),
+     [("cached", "<=", 0.3, "warm cache<=0.3s"), ("ratio", ">=", 30.0, ">=30x ROSS")]),
     ("critical_speeds(ex, 3) [ROSS*]", "linear", "critical_speeds", None,
-     [("warm", "<=", 0.050, "warm<=50ms")]),
+     [("cached", "<=", 0.5, "warm cache<=0.5s"), ("warm", "<=", 0.050, "warm<=50ms")]),
     ("time_response(ex) linear [warm: per step]", "linear", "time_response linear", "steps",
-     [("ratio", ">=", 15.0, ">=15x ROSS/step")]),
+     [("ratio", ">=", 40.0, ">=40x ROSS/step")]),
     ("turbopump(6.5e7, seal=True) build", "turbopump", "turbopump build", None, []),
     ("onset_speed(tp_seal, unb, (2500, 12000))", "turbopump", "onset_speed", None,
-     [("first", "<=", 15.0, "empty<=15s"), ("cached", "<=", 3.0, "warm cache<=3s")]),
+     [("first", "<=", 5.0, "empty<=5s"), ("cached", "<=", 1.0, "warm cache<=1s")]),
     ("grad k -> onset_speed(...).speed", "turbopump", "grad onset_speed", None,
-     [("first", "<=", 20.0, "empty<=20s"), ("cached", "<=", 3.0, "warm cache<=3s")]),
+     [("first", "<=", 10.0, "empty<=10s more"), ("cached", "<=", 2.0, "warm cache<=2s")]),
     ("critical_speeds(turbopump(6.5e7, seal=True), 3)", "turbopump", "critical_speeds turbopump",
-     None, [("first", "<=", 5.0, "empty<=5s"), ("cached", "<=", 3.0, "warm cache<=3s")]),
+     None, [("first", "<=", 5.0, "empty<=5s"), ("cached", "<=", 0.5, "warm cache<=0.5s")]),
     ("stability_threshold(tp, (10, 5000))", "nonlinear", "stability_threshold", None, []),
     ("periodic_response(tp_seal, 4000.0, unb)", "nonlinear", "periodic_response", None, []),
     ("floquet(per, tp_seal)", "nonlinear", "floquet", None, []),
@@ -479,6 +510,16 @@ def build_rows(results, papers):
                         if row["ross_warm"] is not None and row["warm"] else None)
         row["targets"] = [dict(column=c, op=op, target=t, text=txt, value=row[c],
                                verdict=_check(row[c], op, t)) for c, op, t, txt in targets]
+        rows.append(row)
+    if "onset-cli" in papers:
+        first, second = papers["onset-cli"]
+        ok = first.get("error") is None and second.get("error") is None
+        row = {"case": "rotorjax onset MODEL (process; empty, then again)",
+               "first": first["wall"] if ok else None, "cached": second["wall"] if ok else None,
+               "warm": None, "ross_warm": None, "ratio": None,
+               "error": first.get("error") or second.get("error"), "note": None, "value": None}
+        row["targets"] = [dict(column="cached", op="<=", target=5.0, text="second run<=5s",
+                               value=row["cached"], verdict=_check(row["cached"], "<=", 5.0))]
         rows.append(row)
     for tag, label, target in (("quick-empty", "rotorjax paper --quick (process)", 90.0),
                                ("full-empty", "rotorjax paper (full, process)", 600.0)):
@@ -543,6 +584,10 @@ def run_parent(args):
         warm, i_warm = spawn_child(case, cache, True, args, logdir)
         results[case], infos[case] = (empty, warm), {"empty": i_empty, "warm": i_warm}
     papers = {}
+    if not args.quick:
+        cache = tempfile.mkdtemp(prefix="bench_api_cache_onset_")
+        caches["onset-cli"] = cache
+        papers["onset-cli"] = run_onset_cli(cache, args.paper_timeout, logdir)
     if not (args.quick or args.skip_paper):
         cache = tempfile.mkdtemp(prefix="bench_api_cache_paper_")
         caches["paper"] = cache
@@ -595,6 +640,10 @@ def run_parent(args):
                   f"{i['cache_files']} files {i['cache_bytes'] / 1e6:.1f} MB, jax cache dir in use: "
                   f"{'yes' if used[j] else 'no'}")
     for tag, p in papers.items():
+        if tag == "onset-cli":
+            for which, q in zip(("first", "second"), p):
+                print(f"  onset CLI {which:<6}: {q['wall']:7.1f} s, rc {q['rc']}")
+            continue
         print(f"  paper {tag:<11}: {p['wall']:7.1f} s, rc {p['rc']}, cache {p['cache_files']} files "
               f"{p['cache_bytes'] / 1e6:.1f} MB")
     notes = [(r["case"], r["note"]) for r in rows if r.get("note")]

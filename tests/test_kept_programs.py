@@ -25,30 +25,39 @@ import rotorjax as rj
 from rotorjax._infra import kept
 from rotorjax._infra.compile import compiled
 
-SCRIPT = """
+def _rotor():
+    mat = rj.examples.steel()
+    shaft = [rj.ShaftElement(0.1, 0.0, 0.04, mat, eta_v=40.0) for _ in range(3)]
+    return rj.Rotor(shaft, [rj.DiskElement(1, 5.0, 0.01, 0.02)],
+                    [rj.BearingElement(0, kxx=1e7, cxx=50.0), rj.BearingElement(3, kxx=2e7, cxx=80.0)])
+
+
+def _results(rotor):
+    m = rj.modal(rotor, 500.0, num_modes=4)
+    c = rj.critical_speeds(rotor, 2)
+    return dict(evalues=np.asarray(m.evalues), shapes=np.asarray(m.mode_shapes),
+                critical=np.asarray(c.speed))
+
+
+SCRIPT = f"""
 import json, sys
 import numpy as np
 import rotorjax as rj
 from rotorjax._infra import kept
-mat = rj.examples.steel()
-shaft = [rj.ShaftElement(0.1, 0.0, 0.04, mat, eta_v=40.0) for _ in range(3)]
-rotor = rj.Rotor(shaft, [rj.DiskElement(1, 5.0, 0.01, 0.02)],
-                 [rj.BearingElement(0, kxx=1e7, cxx=50.0), rj.BearingElement(3, kxx=2e7, cxx=80.0)])
-m = rj.modal(rotor, 500.0, num_modes=4)
-c = rj.critical_speeds(rotor, 2)
-np.savez(sys.argv[1], evalues=np.asarray(m.evalues), shapes=np.asarray(m.mode_shapes),
-         critical=np.asarray(c.speed))
+exec({__import__("inspect").getsource(_rotor)!r})
+exec({__import__("inspect").getsource(_results)!r})
+np.savez(sys.argv[1], **_results(_rotor()))
 print("@@" + json.dumps(kept.counts))
 """
 
 
-def _run(tmp_path, name, cache, keep="on", wait=True):
-    env = {**os.environ, "ROTORJAX_CACHE_DIR": str(cache), "ROTORJAX_KEEP_PROGRAMS": keep}
+def _run(tmp_path, name, cache):
+    env = {**os.environ, "ROTORJAX_CACHE_DIR": str(cache), "ROTORJAX_KEEP_PROGRAMS": "on"}
     env.pop("JAX_COMPILATION_CACHE_DIR", None)
     out = tmp_path / f"{name}.npz"
     p = subprocess.Popen([sys.executable, "-c", SCRIPT, str(out)], env=env, stdout=subprocess.PIPE,
                          stderr=subprocess.PIPE, text=True)
-    return (p, out) if not wait else _finish(p, out)
+    return p, out
 
 
 def _finish(p, out):
@@ -58,20 +67,21 @@ def _finish(p, out):
     return counts, dict(np.load(out)), stderr
 
 
-def test_a_new_process_runs_the_kept_programs_bit_identically(tmp_path):
+def test_a_new_process_runs_the_kept_programs_bit_identically(tmp_path, monkeypatch):
     """Two processes fill an empty cache at once (both succeed, both build); a third process
-    loads every program and traces none of rotorjax's cores; a fourth without kept programs
-    (the jitted cores, as before) gives the same bits. Bit-identical, not close: the kept
-    module is the one `jax.jit` compiles, so any difference is a defect."""
+    loads every program and traces none of rotorjax's cores; this process, without kept
+    programs (the jitted cores, as before), gives the same bits. Bit-identical, not close: the
+    kept module is the one `jax.jit` compiles, so any difference is a defect."""
     cache = tmp_path / "cache"
-    first = [_run(tmp_path, f"first{i}", cache, wait=False) for i in range(2)]
-    first = [_finish(*p) for p in first]
+    started = [_run(tmp_path, f"first{i}", cache) for i in range(2)]  # both running at once
+    first = [_finish(*p) for p in started]
     for counts, _, _ in first:
         assert counts["built"] >= 2 and counts["loaded"] == 0, counts
-    counts, warm, stderr = _run(tmp_path, "warm", cache)
+    counts, warm, stderr = _finish(*_run(tmp_path, "warm", cache))
     assert counts["built"] == 0 and counts["loaded"] >= 2 and counts["rebuilt"] == 0, counts
     assert "kept program" not in stderr  # no corrupt or stale warning after the concurrent writes
-    _, plain, _ = _run(tmp_path, "plain", tmp_path / "cache_off", keep="off")
+    monkeypatch.setenv(kept.KEEP_ENV, "off")
+    plain = _results(_rotor())
     for result in (first[0][1], first[1][1], plain):
         for name in ("evalues", "shapes", "critical"):
             np.testing.assert_array_equal(result[name], warm[name], err_msg=name)

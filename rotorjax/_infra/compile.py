@@ -34,6 +34,22 @@ def _promote_leaf(x):
     return x
 
 
+def _argument_leaf(x):
+    """`_promote_leaf` for a compiled core's argument: a NumPy array, not a JAX one.
+
+    The core takes NumPy arrays as its inputs at once (`jax.jit` transfers them at dispatch),
+    and a 0-d NumPy array costs ~2 us where `jnp.asarray` of a Python float costs ~0.5 ms of
+    eager dispatch on every call; NumPy float arrays are arguments already. Both are strong
+    float64 (`jnp.asarray` of a Python float is weakly typed; under float64 that changes no
+    dtype in rotorjax's cores).
+    """
+    if isinstance(x, (bool, np.bool_)):
+        return x
+    if isinstance(x, (float, complex, np.floating, np.complexfloating)):
+        return np.asarray(x)
+    return x
+
+
 def promote(tree):
     """`tree` with its float and complex leaves (Python, NumPy) as JAX arrays."""
     return jax.tree_util.tree_map(_promote_leaf, tree)
@@ -49,7 +65,6 @@ def compiled(fn):
 
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
-        args, kwargs = promote((args, kwargs))
-        return kept.call(fn, jitted, args, kwargs)
+        return kept.call(fn, jitted, args, kwargs, _argument_leaf)
 
     return wrapper

@@ -163,7 +163,7 @@ def _meta(fn, static, avals):
         "device": str(jax.devices()[0].device_kind),
         "config": repr([config.jax_enable_x64, config.jax_default_matmul_precision,
                         config.jax_numpy_dtype_promotion, config.jax_numpy_rank_promotion]),
-        "avals": repr(avals),
+        "avals": repr([(tuple(shape), str(dtype)) for shape, dtype in avals]),
         "static": hashlib.sha256(static).hexdigest(),
     }
 
@@ -209,19 +209,32 @@ class _Entry:
         _prepare_lapack()
         self.call = jax.jit(exported.call)
         self.skeleton = skeleton
+        marks, self._def = jax.tree.flatten(skeleton, is_leaf=lambda x: isinstance(x, _Leaf))
+        self._marks = marks
+        self._slots = [(j, x.i) for j, x in enumerate(marks) if isinstance(x, _Leaf)]
 
     def __call__(self, leaves):
         out = self.call(*leaves)
-        return jax.tree.map(lambda x: out[x.i] if isinstance(x, _Leaf) else x, self.skeleton,
-                            is_leaf=lambda x: isinstance(x, _Leaf))
+        filled = list(self._marks)
+        for j, i in self._slots:
+            filled[j] = out[i]
+        return self._def.unflatten(filled)
 
 
-def _export(fn, static_tree, in_treedef, leaves):
-    """Traces `fn` once by `jax.export`; returns the Exported program and its output skeleton."""
+def _export(fn, treedef, static_leaves, leaves):
+    """Traces `fn` once by `jax.export`; returns the Exported program and its output skeleton.
+
+    `treedef` and `static_leaves` are the flattened arguments' structure and their
+    non-array leaves (None where an array goes, in the order of `leaves`).
+    """
     skeleton = []
+    slots = [j for j, x in enumerate(static_leaves) if x is None]
 
     def flat(*lv):
-        args, kwargs = eqx.combine(jax.tree.unflatten(in_treedef, lv), static_tree)
+        full = list(static_leaves)
+        for j, x in zip(slots, lv):
+            full[j] = x
+        args, kwargs = jax.tree.unflatten(treedef, full)
         out = fn(*args, **kwargs)
         out_leaves, out_def = jax.tree.flatten(out)
         arrays = [x for x in out_leaves if eqx.is_array(x)]
@@ -315,35 +328,48 @@ def evict(folder, limit=None):
         total -= size
 
 
-def call(fn, jitted, args, kwargs):
-    """``fn(*args, **kwargs)`` by its kept program where it can be kept, else by `jitted`."""
+def call(fn, jitted, args, kwargs, promote_leaf):
+    """``fn(*args, **kwargs)`` by its kept program where it can be kept, else by `jitted`.
+
+    The arguments are flattened once: `promote_leaf` (floats to arrays, `_infra/compile.py`)
+    applies to each leaf, the arrays are the program's inputs and the other leaves, with the
+    tree's structure, the in-process key (an equal key is the same trace).
+    """
+    flat, treedef = jax.tree.flatten((args, kwargs))
+    flat = [promote_leaf(x) for x in flat]
     folder = directory()
-    if folder is None:
+    leaves, static, avals, traced = [], [], [], False
+    for x in flat:
+        if eqx.is_array(x):
+            leaves.append(x)
+            static.append(None)
+            avals.append((x.shape, x.dtype))
+            traced = traced or isinstance(x, jax.core.Tracer)
+        else:
+            static.append(x)
+    if folder is None or traced:
+        args, kwargs = jax.tree.unflatten(treedef, flat)
         return jitted(*args, **kwargs)
-    dynamic, static = eqx.partition((args, kwargs), eqx.is_array)
-    leaves, in_treedef = jax.tree.flatten(dynamic)
-    if any(isinstance(x, jax.core.Tracer) for x in leaves):
-        return jitted(*args, **kwargs)
-    static_leaves, static_def = jax.tree.flatten(static)
-    avals = tuple((tuple(x.shape), str(x.dtype)) for x in leaves)
+    static, avals = tuple(static), tuple(avals)
+    mkey = (fn, treedef, static, avals)
     try:
-        mkey = (fn, in_treedef, static_def, tuple(static_leaves), avals)
-        hash(mkey)
-    except TypeError:
+        entry = _memory.get(mkey, False)
+    except TypeError:  # an unhashable static value: as equinox.filter_jit would see it
+        args, kwargs = jax.tree.unflatten(treedef, flat)
         return jitted(*args, **kwargs)
-    entry = _memory.get(mkey, False)
     if entry is False:
-        entry = _load_or_build(fn, folder, static, in_treedef, leaves, avals)
+        entry = _load_or_build(fn, folder, treedef, static, leaves, avals)
         counts["not_kept" if entry is None else entry.origin] += 1
         _memory[mkey] = entry
     if entry is None:
+        args, kwargs = jax.tree.unflatten(treedef, flat)
         return jitted(*args, **kwargs)
     return entry(leaves)
 
 
-def _load_or_build(fn, folder, static, in_treedef, leaves, avals):
+def _load_or_build(fn, folder, treedef, static, leaves, avals):
     try:
-        static_bytes = _static_bytes((in_treedef, static))
+        static_bytes = _static_bytes((treedef, static))
     except NotKept:
         return None
     meta = _meta(fn, static_bytes, avals)
@@ -359,7 +385,7 @@ def _load_or_build(fn, folder, static, in_treedef, leaves, avals):
         _warn_once((path, str(e)), f"rotorjax: the kept program {path} is {e}; rebuilding it")
         counts["rebuilt"] += 1
     try:
-        exported, skeleton = _export(fn, static, in_treedef, leaves)
+        exported, skeleton = _export(fn, treedef, static, leaves)
     except NotImplementedError:  # a host callback (equinox.error_if): remember, and run as before
         try:
             _atomic_write(folder, os.path.join(folder, key + _NONE_SUFFIX), b"")
