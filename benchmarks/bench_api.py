@@ -39,7 +39,8 @@ Children (each run twice, empty then warm cache):
    and ``floquet`` at 4000 rad/s, and ``time_response`` of the turbopump with its seal
    (4000 rad/s, 20 periods, dt = T/64), no targets.
 
-Then ``rotorjax onset MODEL`` on the turbopump's model file (``rotorjax export-example``) twice,
+Then ``rotorjax onset MODEL --unbalance 3:1e-5:0 --range 3000 9000`` (the README's command) on
+the turbopump's model file (``rotorjax export-example``) twice,
 one new cache: the second run is what a user re-running the command gets (target <= 5 s). Then
 ``rotorjax paper --quick --out DIR --json DIR/paper.json`` as a subprocess, empty then
 warm cache (``--skip-paper`` skips it), and with ``--full`` ``rotorjax paper --out DIR`` with
@@ -404,7 +405,8 @@ def run_onset_cli(cache_dir, timeout, logdir):
                    check=True, capture_output=True)
     runs = []
     for tag in ("first", "second"):
-        cmd = _rotorjax_cmd() + ["onset", model, "--out", os.path.join(out, tag)]
+        cmd = _rotorjax_cmd() + ["onset", model, "--unbalance", "3:1e-5:0", "--range", "3000", "9000",
+                                 "--out", os.path.join(out, tag)]
         err_path = Path(logdir) / f"onset-cli-{tag}.stderr"
         print(f"[bench_api] {' '.join(cmd)} ({tag}) ...", file=sys.stderr, flush=True)
         t0 = _now()
