@@ -244,10 +244,7 @@ def onset(args):
           f"critical multiplier {mu.real:+.6f}{mu.imag:+.6f}i (|mu| = {abs(mu):.8f})")
     if args.sensitivities:
         _progress("sensitivities of w_s to every parameter (one reverse pass)")
-        from rotorjax._periodic.onset import OnsetSpeedQuantity  # kept on disk, unlike a lambda
-
-        quantity = OnsetSpeedQuantity(tuple(unbalance), (float(lo), float(hi)), args.n_bracket)
-        sens = rj.sensitivities(quantity, rotor, "w_s (rad/s)")
+        sens = rj.sensitivities(lambda r: search(r).speed, rotor, "w_s (rad/s)")
         print("\n" + sens.table(args.top))
         plotting.sensitivity_chart(sens, n=args.top, path=args.out / "onset_sensitivities.png",
                                    title=f"Sensitivity of w_s: {what}")

@@ -59,9 +59,9 @@ def test_analyse_and_onset_on_a_saved_random_rotor(tmp_path, capsys):
     assert abs(complex(*o["critical_multiplier"])) == pytest.approx(1.0, abs=1e-6)
     names = [p["name"] for p in o["sensitivities"]["parameters"]]
     assert {"seal[0].K0", "bearing[0].cxx", "disk[0].m"} <= set(names)
-    # The command line differentiates w_s in one compiled (kept) program, not by a lambda's trace:
-    # its dw_s/dm of the disk against a central difference (h = 1e-4 relative; the onset's root
-    # tolerance 1e-9 leaves the difference ~1e-5 relative, so 1e-3 bounds it with margin).
+    # The printed dw_s/dm of the disk (the implicit-function gradient, its reverse pass a kept
+    # program) against a central difference (h = 1e-4 relative; the onset's root tolerance 1e-9
+    # leaves the difference ~1e-5 relative, so 1e-3 bounds it with margin).
     raw = next(p["raw"] for p in o["sensitivities"]["parameters"] if p["name"] == "disk[0].m")
     m, h = float(rotor.disk_elements[0].m), 1e-4
     ws = [float(rj.onset_speed(eqx.tree_at(lambda r: r.disk_elements[0].m, rotor, m * (1 + s)),

@@ -69,9 +69,10 @@ def _finish(p, out):
 
 def test_a_new_process_runs_the_kept_programs_bit_identically(tmp_path, monkeypatch):
     """Two processes fill an empty cache at once (both succeed, both build); a third process
-    loads every program and traces none of rotorjax's cores; this process, without kept
-    programs (the jitted cores, as before), gives the same bits. Bit-identical, not close: the
-    kept module is the one `jax.jit` compiles, so any difference is a defect."""
+    loads every program and traces none of rotorjax's cores; this process, with the disk not
+    used (``ROTORJAX_KEEP_PROGRAMS=off``: traced and exported here), gives the same bits.
+    Bit-identical, not close: a program read back from disk is the module traced here, so
+    any difference is a defect."""
     cache = tmp_path / "cache"
     started = [_run(tmp_path, f"first{i}", cache) for i in range(2)]  # both running at once
     first = [_finish(*p) for p in started]
@@ -186,17 +187,20 @@ def test_programs_that_cannot_be_kept_run_as_before(folder):
     class Scale(int):  # a user's own class among the static values: its code is not in the key
         pass
 
-    out = _core_jit(x, Scale(4))
+    out = _core_jit(x, Scale(4))  # exported and run from memory, never written
     np.testing.assert_allclose(np.asarray(out["y"]), np.sin(x) * 4 + np.cumsum(x), rtol=1e-15)
-    assert kept.counts["not_kept"] == before["not_kept"] + 1
+    assert kept.counts["built"] == before["built"] + 1 and len(list(folder.iterdir())) == n_files
 
-    # a host callback (a tabulated bearing's range check, equinox.error_if): a marker, no program
+    # a host callback (a tabulated bearing's range check, equinox.error_if): a marker, no program;
+    # the jitted core runs
     mat = rj.examples.steel()
     table = dict(frequency=[0.0, 2000.0], kxx=[1e7, 2e7], cxx=[50.0, 60.0])
     rotor = rj.Rotor([rj.ShaftElement(0.1, 0.0, 0.04, mat) for _ in range(2)], [],
                      [rj.BearingElement(0, **table), rj.BearingElement(2, **table)])
+    before = dict(kept.counts)
     rj.modal(rotor, 500.0, num_modes=2)
     assert [p.suffix for p in folder.iterdir()].count(".none") == 1
+    assert kept.counts["not_kept"] == before["not_kept"] + 1
 
 
 def test_cache_info_and_clear(tmp_path, monkeypatch, capsys):

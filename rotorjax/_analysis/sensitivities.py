@@ -38,7 +38,6 @@ import jax.numpy as jnp
 import numpy as np
 
 from .._elements.bearing import COEFFICIENT_NAMES
-from .._infra.compile import compiled
 from .._model.material import material_ids, material_key
 
 _ELEMENT_KINDS = {"shaft_elements": "shaft", "disk_elements": "disk",
@@ -111,16 +110,8 @@ def sensitivities(quantity, rotor, label="y") -> SensitivityResults:
     **Raises:** `ValueError` when `quantity` does not return a real scalar, and
     `FloatingPointError` when the value or a derivative is not finite (the
     analysis failed, or the result is not differentiable at this rotor).
-
-    A `quantity` that is an `equinox.Module` defined in rotorjax (the command
-    line's ω_s, `rotorjax onset`) is differentiated in one compiled program, which
-    is kept on disk (`_infra/kept.py`), so a new process does not trace the
-    reverse pass again; any other callable (a lambda) is traced in each process.
     """
-    if isinstance(quantity, eqx.Module) and type(quantity).__module__.startswith("rotorjax."):
-        value, grads = _value_and_grad_jit(quantity, rotor)
-    else:
-        value, grads = _value_and_grad(quantity, rotor)
+    value, grads = eqx.filter_value_and_grad(lambda r: _scalar(quantity(r)))(rotor)
     value = float(value)
     if not np.isfinite(value):
         raise FloatingPointError(f"sensitivities: {label} = {value} at this rotor; the analysis failed, "
@@ -134,13 +125,6 @@ def sensitivities(quantity, rotor, label="y") -> SensitivityResults:
     order = _rank(params, raw, normalised)
     return SensitivityResults(label, value, tuple(names[i] for i in order), params[order], raw[order],
                               normalised[order])
-
-
-def _value_and_grad(quantity, rotor):
-    return eqx.filter_value_and_grad(lambda r: _scalar(quantity(r)))(rotor)
-
-
-_value_and_grad_jit = compiled(_value_and_grad)
 
 
 def _scalar(y):

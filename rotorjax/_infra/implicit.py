@@ -26,6 +26,7 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 from jax.custom_derivatives import SymbolicZero
+from .compile import compiled
 
 # Where the rule gets ``J = dr/dx`` (static): passed in, a diagonal computed by
 # one forward pass of an elementwise residual, or the residual's second output.
@@ -161,7 +162,7 @@ def _scalar_root(fixed, x, slope, dynamic):
     return x
 
 
-@eqx.filter_jit
+@compiled
 def _residual_gradient(residual, static, treedef, live, x, leaves):
     """``(d residual / dx, [d residual / d leaves[i] for i in live])`` at `x` (`live` static)."""
 

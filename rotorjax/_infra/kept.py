@@ -19,17 +19,25 @@ jaxlib versions, the backend and the JAX settings that change tracing (x64,
 matmul precision, dtype promotion). Values (speeds, stiffnesses, lengths) are
 arguments, never part of the key.
 
-**When a program is not kept** (the call goes on as before, by `equinox.filter_jit`):
+A plain call runs the exported program whether or not the disk is used (the cache off,
+``ROTORJAX_KEEP_PROGRAMS=off``, a value that cannot be keyed: exported and run from
+memory), so its numbers never depend on the cache: an exported module can differ from the
+same function under `jax.jit` in the last bit (XLA compiles the two modules apart; seen on
+the turbopump's ω_s gradient, 1 ulp), so one path for every plain call keeps them equal.
+
+**When a program is not kept on disk**:
 
 - an argument is a tracer: a user's own `jax.jit`, `jax.vmap`, `jax.grad` or
-  `jax.jacfwd` around the analysis inlines the core as it always did;
+  `jax.jacfwd` around the analysis inlines the core (by `equinox.filter_jit`) as it
+  always did; where the analysis's own derivative rule runs on concrete values (the
+  implicit-function gradient of ω_s under a plain `jax.grad`), that core is kept;
 - a static value comes from code outside rotorjax, NumPy, JAX and equinox (a user's
   own element class or callback): its code is not in the key, so a program traced
-  from it could go stale without notice;
+  from it could go stale without notice (exported and run from memory);
 - the program holds a host callback, which `jax.export` cannot serialise (today:
   a tabulated `BearingElement` with ``extrapolation="raise"``, whose range check is
-  an `equinox.error_if`); such a structure is remembered (a ``.none`` marker) so later
-  processes do not try again.
+  an `equinox.error_if`): the jitted core runs, and the structure is remembered (a
+  ``.none`` marker) so later processes do not try again.
 
 **Safety.** Each file carries a header (the key's fields) and a SHA-256 of its body: a
 corrupt file (truncated, overwritten) or a stale one (its header not this process's:
@@ -347,7 +355,7 @@ def call(fn, jitted, args, kwargs, promote_leaf):
             traced = traced or isinstance(x, jax.core.Tracer)
         else:
             static.append(x)
-    if folder is None or traced:
+    if traced:
         args, kwargs = jax.tree.unflatten(treedef, flat)
         return jitted(*args, **kwargs)
     static, avals = tuple(static), tuple(avals)
@@ -368,32 +376,44 @@ def call(fn, jitted, args, kwargs, promote_leaf):
 
 
 def _load_or_build(fn, folder, treedef, static, leaves, avals):
-    try:
-        static_bytes = _static_bytes((treedef, static))
-    except NotKept:
-        return None
-    meta = _meta(fn, static_bytes, avals)
-    key = _file_key(meta)
-    path = os.path.join(folder, key + _SUFFIX)
-    if os.path.exists(os.path.join(folder, key + _NONE_SUFFIX)):
-        return None
-    try:
-        entry = _read(path, meta)
-        if entry is not None:
-            return entry
-    except Exception as e:  # noqa: BLE001 - a bad entry of any kind is rebuilt
-        _warn_once((path, str(e)), f"rotorjax: the kept program {path} is {e}; rebuilding it")
-        counts["rebuilt"] += 1
+    """The entry of a new structure: read from `folder`, else exported here (and written).
+
+    With no `folder` (the cache off), or static values that cannot be keyed, the program
+    is still exported and run from memory, so that a plain call computes the same way
+    whether or not the disk is used. None where it cannot be exported (a host callback):
+    the jitted core runs instead.
+    """
+    path = marker = meta = None
+    if folder is not None:
+        try:
+            meta = _meta(fn, _static_bytes((treedef, static)), avals)
+        except NotKept:
+            pass
+    if meta is not None:
+        key = _file_key(meta)
+        path, marker = os.path.join(folder, key + _SUFFIX), os.path.join(folder, key + _NONE_SUFFIX)
+        if os.path.exists(marker):
+            return None
+        try:
+            entry = _read(path, meta)
+            if entry is not None:
+                return entry
+        except Exception as e:  # noqa: BLE001 - a bad entry of any kind is rebuilt
+            _warn_once((path, str(e)), f"rotorjax: the kept program {path} is {e}; rebuilding it")
+            counts["rebuilt"] += 1
     try:
         exported, skeleton = _export(fn, treedef, static, leaves)
     except NotImplementedError:  # a host callback (equinox.error_if): remember, and run as before
-        try:
-            _atomic_write(folder, os.path.join(folder, key + _NONE_SUFFIX), b"")
-        except OSError:
-            pass
+        if marker is not None:
+            try:
+                _atomic_write(folder, marker, b"")
+            except OSError:
+                pass
         return None
     except Exception:  # noqa: BLE001 - an error in the core itself: the jitted call raises it as before
         return None
+    if path is None:
+        return _Entry(exported, skeleton)
     try:
         skeleton_bytes = pickle.dumps(skeleton, protocol=4)
     except Exception:  # noqa: BLE001 - an output that cannot be pickled: kept in this process only

@@ -197,23 +197,6 @@ def _onset(rotor, unbalance, lo, hi, n_bracket, settings, tol, max_iter):
     return eqx.tree_at(lambda r: r.speed, res, jnp.where(is_successful(res.result), w, res.speed))
 
 
-class OnsetSpeedQuantity(eqx.Module):
-    """``rotor -> w_s`` (`onset_speed(...).speed`, ``throw=False``), as a pytree.
-
-    The command line's sensitivity quantity: an `equinox.Module` defined in rotorjax,
-    so `rj.sensitivities` differentiates it in one compiled program kept on disk
-    (a lambda would be traced again in every process).
-    """
-
-    unbalance: tuple
-    speed_range: tuple = eqx.field(static=True)
-    n_bracket: int = eqx.field(static=True, default=6)
-
-    def __call__(self, rotor):
-        return onset_speed(rotor, self.unbalance, self.speed_range, n_bracket=self.n_bracket,
-                           throw=False).speed
-
-
 def onset_speed(rotor, unbalance, speed_range, *, n_bracket=6, settings=ShootingSettings(),
                 tol=1e-9, max_iter=30, throw=True) -> OnsetResults:
     """The onset speed of instability ``w_s`` of the synchronous response.
