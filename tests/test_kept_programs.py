@@ -191,16 +191,36 @@ def test_programs_that_cannot_be_kept_run_as_before(folder):
     np.testing.assert_allclose(np.asarray(out["y"]), np.sin(x) * 4 + np.cumsum(x), rtol=1e-15)
     assert kept.counts["built"] == before["built"] + 1 and len(list(folder.iterdir())) == n_files
 
-    # a host callback (a tabulated bearing's range check, equinox.error_if): a marker, no program;
-    # the jitted core runs
-    mat = rj.examples.steel()
-    table = dict(frequency=[0.0, 2000.0], kxx=[1e7, 2e7], cxx=[50.0, 60.0])
-    rotor = rj.Rotor([rj.ShaftElement(0.1, 0.0, 0.04, mat) for _ in range(2)], [],
-                     [rj.BearingElement(0, **table), rj.BearingElement(2, **table)])
+    # a host callback (a tabulated bearing's range check inside a search, equinox.error_if): a
+    # marker, no program; the jitted core runs
     before = dict(kept.counts)
-    rj.modal(rotor, 500.0, num_modes=2)
+    rj.critical_speeds(_tabulated_rotor("raise", top=1e5), 1)
     assert [p.suffix for p in folder.iterdir()].count(".none") == 1
     assert kept.counts["not_kept"] == before["not_kept"] + 1
+
+
+def _tabulated_rotor(extrapolation, top=2000.0):
+    mat = rj.examples.steel()
+    table = dict(frequency=[0.0, top / 2, top], kxx=[1e7, 1.5e7, 2e7], cxx=[50.0, 55.0, 60.0],
+                 extrapolation=extrapolation)
+    return rj.Rotor([rj.ShaftElement(0.1, 0.0, 0.04, mat) for _ in range(2)], [],
+                    [rj.BearingElement(0, **table), rj.BearingElement(2, **table)])
+
+
+def test_known_speeds_check_the_tables_before_the_program(folder):
+    """`modal`, `campbell` and `unbalance_response` check a tabulated bearing's range
+    (``extrapolation="raise"``) on their concrete speeds before the compiled program and run
+    the bearing as ``"hold"``, so the program has no host callback and is kept: the same bits
+    as the held rotor (identical inside the table), and a speed outside it still raises,
+    naming the node, the range and the speed."""
+    raising, held = _tabulated_rotor("raise"), _tabulated_rotor("hold")
+    speeds = np.linspace(100.0, 1900.0, 7)
+    a, b = rj.campbell(raising, speeds, num_modes=2), rj.campbell(held, speeds, num_modes=2)
+    np.testing.assert_array_equal(np.asarray(a.wd), np.asarray(b.wd))
+    assert not [p for p in folder.iterdir() if p.suffix == ".none"] and len(_files(folder)) == 1
+    with pytest.raises(RuntimeError, match=r"node 0: speed outside the tabulated range \[0.0, 2000.0\] "
+                                           r"rad/s \(campbell at 2100.0 rad/s\)"):
+        rj.campbell(raising, np.linspace(100.0, 2100.0, 7), num_modes=2)
 
 
 def test_cache_info_and_clear(tmp_path, monkeypatch, capsys):

@@ -59,6 +59,7 @@ from .._infra.results import RESULTS
 from . import reduction as _reduction
 from .reduction import forward_projector
 from .eigen import eig_right, eig_stopped, eigvals_differentiable, first_order, pencil_vectors
+from .._elements.bearing import check_tables_here
 
 HYSTERETIC = ("rotating_frame", "constant", "none")  # the policies (module docstring)
 HYSTERETIC_DEFAULT = "rotating_frame"  # all but critical_speeds (module docstring: why)
@@ -336,6 +337,7 @@ def modal(rotor, speed=0.0, num_modes=12, hysteretic=HYSTERETIC_DEFAULT, reducti
     check_num_modes(num_modes, rotor, "modal")
     hysteretic = effective_hysteretic(rotor, hysteretic, "modal")
     reduction = _reduction.resolve(reduction, rotor, "modal")
+    rotor = check_tables_here(rotor, speed, "modal")
     return _modal_jit(rotor, speed, num_modes, hysteretic, reduction)
 
 

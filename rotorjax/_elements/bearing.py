@@ -184,3 +184,56 @@ def _error_outside(c, speed, f, n):
     msg = (f"BearingElement at node {n}: speed outside the tabulated range {table}; "
            "extend `frequency` or pass extrapolation='hold'")
     return eqx.error_if(c, bad, msg)
+
+
+_HOLD_TEMPLATES = {}
+
+
+def _held(b):
+    """`b` with ``extrapolation="hold"``: its leaves in the structure of a held bearing.
+
+    Unflattening keeps the arrays as they are (no constructor, no eager operations): the
+    structure of a held bearing of the same node, table length and tag is built once.
+    """
+    import jax  # local: keep the module namespace small
+
+    key = (b.n, b.frequency.shape[0], b.tag)
+    if key not in _HOLD_TEMPLATES:
+        nf = b.frequency.shape[0]
+        template = BearingElement(b.n, kxx=np.ones(nf), cxx=np.ones(nf), frequency=np.arange(nf, dtype=float),
+                                  extrapolation="hold", tag=b.tag)
+        _HOLD_TEMPLATES[key] = jax.tree_util.tree_structure(template)
+    return jax.tree_util.tree_unflatten(_HOLD_TEMPLATES[key], jax.tree_util.tree_leaves(b))
+
+
+def check_tables_here(rotor, speeds, where):
+    """`rotor` with its tabulated bearings' range checks made here, on the concrete `speeds`.
+
+    A tabulated `BearingElement` with ``extrapolation="raise"`` checks its range inside the
+    compiled program (`equinox.error_if`, a host callback that `jax.export` cannot keep on
+    disk). An analysis whose speeds are all known before it runs (`modal`, `campbell`,
+    `unbalance_response`) checks them here instead, with the same message and the speed that
+    failed, and runs the bearing as ``"hold"``: identical inside its table, where every
+    speed now is. Traced speeds or tables (a user's `jax.jit`/`vmap`) leave `rotor` as it is.
+
+    **Raises:** `RuntimeError` naming the bearing's node, its range and the speed outside it.
+    """
+    bearings = rotor.bearing_elements
+    raising = [i for i, b in enumerate(bearings)
+               if type(b) is BearingElement and b.frequency is not None and b.extrapolation == "raise"]
+    if not raising:
+        return rotor
+    s = concrete(speeds)
+    tables = [concrete(bearings[i].frequency) for i in raising]
+    if s is None or any(f is None for f in tables):
+        return rotor
+    s = np.atleast_1d(np.asarray(s, dtype=float)).ravel()
+    new = list(bearings)
+    for i, f in zip(raising, tables):
+        outside = s[(s < f[0]) | (s > f[-1])]
+        if outside.size:
+            raise RuntimeError(f"BearingElement at node {bearings[i].n}: speed outside the tabulated range "
+                               f"[{f[0]}, {f[-1]}] rad/s ({where} at {outside[0]} rad/s); extend "
+                               "`frequency` or pass extrapolation='hold'")
+        new[i] = _held(bearings[i])
+    return eqx.tree_at(lambda r: r.bearing_elements, rotor, tuple(new))

@@ -34,10 +34,11 @@ the turbopump's ω_s gradient, 1 ulp), so one path for every plain call keeps th
 - a static value comes from code outside rotorjax, NumPy, JAX and equinox (a user's
   own element class or callback): its code is not in the key, so a program traced
   from it could go stale without notice (exported and run from memory);
-- the program holds a host callback, which `jax.export` cannot serialise (today:
-  a tabulated `BearingElement` with ``extrapolation="raise"``, whose range check is
-  an `equinox.error_if`): the jitted core runs, and the structure is remembered (a
-  ``.none`` marker) so later processes do not try again.
+- the program holds a host callback, which `jax.export` cannot serialise (today: a
+  tabulated `BearingElement` with ``extrapolation="raise"`` inside a search, whose range
+  check is an `equinox.error_if`; the analyses with known speeds check the tables before
+  the program, `check_tables_here`): the jitted core runs, and the structure is remembered
+  (a ``.none`` marker) so later processes do not try again.
 
 **Safety.** Each file carries a header (the key's fields) and a SHA-256 of its body: a
 corrupt file (truncated, overwritten) or a stale one (its header not this process's:
