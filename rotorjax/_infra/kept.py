@@ -45,10 +45,11 @@ corrupt file (truncated, overwritten) or a stale one (its header not this proces
 a copied cache, a collision) warns once (`RuntimeWarning`) and is rebuilt. Files are
 written to a temporary name in the same directory and renamed (`os.replace`, atomic on
 POSIX), so two processes filling the same entry both succeed and a reader never sees half
-a file. The directory is bounded (``$ROTORJAX_CACHE_MAX_MB``, default 1024 MB, shared
-with XLA's persistent cache, which bounds itself the same way): after each write the
-least recently used entries (by modification time, refreshed on every load) are removed
-until it fits. ``rotorjax cache info`` and ``rotorjax cache clear`` show and empty both.
+a file. The directory is bounded (``$ROTORJAX_CACHE_MAX_MB``, default 1024 MB; XLA's
+own entries beside it are not, unless the user sets JAX's ``jax_compilation_cache_max_size``):
+after each write the least recently used entries (by modification time, refreshed on every
+load) are removed until it fits. ``rotorjax cache info`` and ``rotorjax cache clear`` show
+and empty both caches.
 
 Results are bit-identical with and without a kept program (`tests/test_kept_programs.py`):
 the exported module is the one `jax.jit` would compile.
@@ -79,7 +80,7 @@ _ALLOWED_MODULES = ("rotorjax", "numpy", "jax", "jaxlib", "equinox", "builtins",
                     "operator", "collections", "functools", "enum")
 
 counts = {"built": 0, "loaded": 0, "not_kept": 0, "rebuilt": 0}  # this process's, for tests
-_memory = {}  # in-process: cheap key -> _Entry, or None for "not kept, call the jitted core"
+_memory = {}  # in-process: cheap key -> _Entry, or None for "not exportable: call the jitted core"
 _warned = set()
 _source_hash = None
 
@@ -89,7 +90,7 @@ class NotKept(Exception):
 
 
 def max_bytes():
-    """The size bound of the kept programs (and of XLA's persistent cache), in bytes."""
+    """The size bound of the kept programs' directory, in bytes (``$ROTORJAX_CACHE_MAX_MB``)."""
     value = os.environ.get(MAX_ENV, "").strip()
     try:
         mb = float(value) if value else DEFAULT_MAX_MB
@@ -103,8 +104,8 @@ def max_bytes():
 def directory():
     """The kept programs' directory (beside XLA's persistent cache), or None when not kept.
 
-    None when the persistent cache is off, or ``$ROTORJAX_KEEP_PROGRAMS`` is ``off`` (XLA's
-    cache alone, tracing in every process as before).
+    None when the persistent cache is off, or ``$ROTORJAX_KEEP_PROGRAMS`` is ``off``: then
+    programs are exported and run from memory, traced in every process.
     """
     if os.environ.get(KEEP_ENV, "").strip().lower() in ("off", "0", "false", "no"):
         return None
