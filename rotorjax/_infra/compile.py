@@ -5,8 +5,8 @@ Every public analysis is a pure function compiled once per rotor *structure*
 policy string, a step count). `equinox.filter_jit` treats every non-array leaf
 as static, so a Python float would become part of the compiled program and a
 new speed or stiffness would compile again. `compiled` therefore promotes
-physical values (Python and NumPy floats and complex numbers, NumPy float
-arrays) to JAX arrays before the compiled core; integers, booleans and strings
+physical values (Python and NumPy floats and complex numbers) to arrays before
+the compiled core; integers, booleans and strings
 stay static. Inside a user's own `jax.jit`, `jax.vmap`, `jax.grad` or
 `jax.jacfwd` the inner compilation is inlined, so nothing changes there.
 
@@ -24,13 +24,15 @@ import numpy as np
 
 from . import kept
 
-def _promote_leaf(x):
+
+def _promote_leaf(x, asarray=jnp.asarray):
+    """`x` as an array (by `asarray`) where it is a float or complex value, else as it is."""
     if isinstance(x, (bool, np.bool_)):
         return x
     if isinstance(x, (float, complex, np.floating, np.complexfloating)):
-        return jnp.asarray(x)
+        return asarray(x)
     if isinstance(x, np.ndarray) and x.dtype.kind in "fc":
-        return jnp.asarray(x)
+        return asarray(x)
     return x
 
 
@@ -39,15 +41,10 @@ def _argument_leaf(x):
 
     The core takes NumPy arrays as its inputs at once (`jax.jit` transfers them at dispatch),
     and a 0-d NumPy array costs ~2 us where `jnp.asarray` of a Python float costs ~0.5 ms of
-    eager dispatch on every call; NumPy float arrays are arguments already. Both are strong
-    float64 (`jnp.asarray` of a Python float is weakly typed; under float64 that changes no
-    dtype in rotorjax's cores).
+    eager dispatch on every call. Both are strong float64 (`jnp.asarray` of a Python float is
+    weakly typed; under float64 that changes no dtype in rotorjax's cores).
     """
-    if isinstance(x, (bool, np.bool_)):
-        return x
-    if isinstance(x, (float, complex, np.floating, np.complexfloating)):
-        return np.asarray(x)
-    return x
+    return _promote_leaf(x, np.asarray)
 
 
 def promote(tree):

@@ -26,6 +26,7 @@ import equinox as eqx
 import jax
 import jax.numpy as jnp
 from jax.custom_derivatives import SymbolicZero
+
 from .compile import compiled
 
 # Where the rule gets ``J = dr/dx`` (static): passed in, a diagonal computed by

@@ -218,7 +218,6 @@ class _Entry:
         self.origin = origin
         _prepare_lapack()
         self.call = jax.jit(exported.call)
-        self.skeleton = skeleton
         marks, self._def = jax.tree.flatten(skeleton, is_leaf=lambda x: isinstance(x, _Leaf))
         self._marks = marks
         self._slots = [(j, x.i) for j, x in enumerate(marks) if isinstance(x, _Leaf)]
@@ -338,6 +337,13 @@ def evict(folder, limit=None):
         total -= size
 
 
+def _run_jitted(jitted, treedef, flat):
+    """The jitted core on the flattened arguments: a tracer among them, an unhashable static
+    value, or a program that cannot be exported."""
+    args, kwargs = jax.tree.unflatten(treedef, flat)
+    return jitted(*args, **kwargs)
+
+
 def call(fn, jitted, args, kwargs, promote_leaf):
     """``fn(*args, **kwargs)`` by its kept program where it can be kept, else by `jitted`.
 
@@ -358,22 +364,19 @@ def call(fn, jitted, args, kwargs, promote_leaf):
         else:
             static.append(x)
     if traced:
-        args, kwargs = jax.tree.unflatten(treedef, flat)
-        return jitted(*args, **kwargs)
+        return _run_jitted(jitted, treedef, flat)
     static, avals = tuple(static), tuple(avals)
     mkey = (fn, treedef, static, avals)
     try:
         entry = _memory.get(mkey, False)
     except TypeError:  # an unhashable static value: as equinox.filter_jit would see it
-        args, kwargs = jax.tree.unflatten(treedef, flat)
-        return jitted(*args, **kwargs)
+        return _run_jitted(jitted, treedef, flat)
     if entry is False:
         entry = _load_or_build(fn, folder, treedef, static, leaves, avals)
         counts["not_kept" if entry is None else entry.origin] += 1
         _memory[mkey] = entry
     if entry is None:
-        args, kwargs = jax.tree.unflatten(treedef, flat)
-        return jitted(*args, **kwargs)
+        return _run_jitted(jitted, treedef, flat)
     return entry(leaves)
 
 
