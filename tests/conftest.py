@@ -4,18 +4,33 @@
 documented numerical side effect); the `float64` fixture checks that policy once
 per session. The public analyses compile themselves once per rotor *structure*
 and static setting (`rotorjax._infra.compile.compiled`), so the `*_fn` fixtures are
-the public functions themselves: the tests call them plainly, as a user does. No environment is set here: BLAS threads
+the public functions themselves: the tests call them plainly, as a user does. BLAS threads
 and the compilation cache are the library's own business (README, "Speed").
+
+One environment setting is the suite's own: XLA compiles the tests' programs with LLVM's
+optimisation off (`TEST_XLA_FLAGS`, appended to any ``XLA_FLAGS`` already set, before JAX starts
+its backend, and inherited by the CLI subprocesses and notebook kernels). The suite is
+compile-bound (README, "Speed": XLA's backend compile was ~55 % of its CPU time) and its programs
+are small, so code generation costs far more than the code's speed saves; halved compile times on
+the threshold tests, 79 -> 42 s. The semantics are XLA's either way (no fast-math at any level),
+so every assertion and its tolerance stand as written; the kept programs' bit-identity test
+compares runs under the same flags. Benchmarks and users get XLA's default optimisation.
 """
 
-import gc
+import os
 
-import jax
-import jax.numpy as jnp
-import pytest
+TEST_XLA_FLAGS = "--xla_backend_optimization_level=0 --xla_llvm_disable_expensive_passes=true"
+if TEST_XLA_FLAGS not in os.environ.get("XLA_FLAGS", ""):
+    os.environ["XLA_FLAGS"] = f"{os.environ.get('XLA_FLAGS', '')} {TEST_XLA_FLAGS}".strip()
 
-import rotorjax as rj
-from rotorjax._infra.memory_maps import MAP_LIMIT, map_count
+import gc  # noqa: E402
+
+import jax  # noqa: E402
+import jax.numpy as jnp  # noqa: E402
+import pytest  # noqa: E402
+
+import rotorjax as rj  # noqa: E402
+from rotorjax._infra.memory_maps import MAP_LIMIT, map_count  # noqa: E402
 
 
 @pytest.fixture(scope="session", autouse=True)

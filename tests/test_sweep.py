@@ -85,9 +85,12 @@ def _leaves(res):
 
 
 def _env(**extra):
-    """The parent's environment (its ROTORJAX_CACHE_DIR too), without a forced device count."""
-    env = {k: v for k, v in os.environ.items() if k != "XLA_FLAGS"}
-    return dict(env, TF_CPP_MIN_LOG_LEVEL="3", **extra)
+    """The parent's environment (its ROTORJAX_CACHE_DIR and the suite's XLA flags too), without a
+    forced device count unless `extra` asks for one."""
+    flags = [f for f in os.environ.get("XLA_FLAGS", "").split()
+             if not f.startswith("--xla_force_host_platform_device_count")]
+    flags += extra.pop("XLA_FLAGS", "").split()
+    return dict(os.environ, TF_CPP_MIN_LOG_LEVEL="3", XLA_FLAGS=" ".join(flags), **extra)
 
 
 def _script(*args):
