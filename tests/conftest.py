@@ -11,15 +11,24 @@ One environment setting is the suite's own: XLA compiles the tests' programs wit
 optimisation off (`TEST_XLA_FLAGS`, appended to any ``XLA_FLAGS`` already set, before JAX starts
 its backend, and inherited by the CLI subprocesses and notebook kernels). The suite is
 compile-bound (README, "Speed": XLA's backend compile was ~55 % of its CPU time) and its programs
-are small, so code generation costs far more than the code's speed saves; halved compile times on
-the threshold tests, 79 -> 42 s. The semantics are XLA's either way (no fast-math at any level),
+are small, so code generation costs far more than the code's speed saves: the threshold tests'
+time halved, 79 -> 42 s; the suite's, 1622 -> 1128 s. Code generation runs in one thread (the two
+xdist workers share two cores). The semantics are XLA's either way (no fast-math at any level),
 so every assertion and its tolerance stand as written; the kept programs' bit-identity test
 compares runs under the same flags. Benchmarks and users get XLA's default optimisation.
 """
 
 import os
 
-TEST_XLA_FLAGS = "--xla_backend_optimization_level=0 --xla_llvm_disable_expensive_passes=true"
+from importlib.metadata import version
+
+TEST_XLA_FLAGS = ("--xla_backend_optimization_level=0 --xla_llvm_disable_expensive_passes=true "
+                  "--xla_cpu_parallel_codegen_split_count=1")
+# jaxlib 0.8's XLA:CPU also compiles faster with its classic fusion emitters (the onset and its
+# gradient on the turbopump: backend compile 14.0 -> 10.9 s); later jaxlibs dropped the flag, and
+# XLA aborts on an unknown one.
+if tuple(int(p) for p in version("jaxlib").split(".")[:2]) < (0, 9):
+    TEST_XLA_FLAGS += " --xla_cpu_use_fusion_emitters=false"
 if TEST_XLA_FLAGS not in os.environ.get("XLA_FLAGS", ""):
     os.environ["XLA_FLAGS"] = f"{os.environ.get('XLA_FLAGS', '')} {TEST_XLA_FLAGS}".strip()
 
