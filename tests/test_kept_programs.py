@@ -39,23 +39,32 @@ def _results(rotor):
                 critical=np.asarray(c.speed))
 
 
+# argv: the output file, then the folder and count of a start barrier (every process imports
+# first, then all make their first call together)
 SCRIPT = f"""
-import json, sys
+import json, os, sys, time
 import numpy as np
 import rotorjax as rj
 from rotorjax._infra import kept
 exec({__import__("inspect").getsource(_rotor)!r})
 exec({__import__("inspect").getsource(_results)!r})
+if len(sys.argv) > 2:
+    open(os.path.join(sys.argv[2], os.path.basename(sys.argv[1]) + ".ready"), "w").close()
+    deadline = time.monotonic() + 120
+    while len([f for f in os.listdir(sys.argv[2]) if f.endswith(".ready")]) < int(sys.argv[3]):
+        assert time.monotonic() < deadline, "the other process never started"
+        time.sleep(0.005)
 np.savez(sys.argv[1], **_results(_rotor()))
 print("@@" + json.dumps(kept.counts))
 """
 
 
-def _run(tmp_path, name, cache):
+def _run(tmp_path, name, cache, together=1):
     env = {**os.environ, "ROTORJAX_CACHE_DIR": str(cache), "ROTORJAX_KEEP_PROGRAMS": "on"}
     env.pop("JAX_COMPILATION_CACHE_DIR", None)
     out = tmp_path / f"{name}.npz"
-    p = subprocess.Popen([sys.executable, "-c", SCRIPT, str(out)], env=env, stdout=subprocess.PIPE,
+    barrier = [str(tmp_path), str(together)] if together > 1 else []
+    p = subprocess.Popen([sys.executable, "-c", SCRIPT, str(out), *barrier], env=env, stdout=subprocess.PIPE,
                          stderr=subprocess.PIPE, text=True)
     return p, out
 
@@ -68,16 +77,18 @@ def _finish(p, out):
 
 
 def test_a_new_process_runs_the_kept_programs_bit_identically(tmp_path, monkeypatch):
-    """Two processes fill an empty cache at once (both succeed, both build); a third process
-    loads every program and traces none of rotorjax's cores; this process, with the disk not
-    used (``ROTORJAX_KEEP_PROGRAMS=off``: traced and exported here), gives the same bits.
+    """Two processes fill an empty cache at once (both succeed; both build the first program,
+    released together by a start barrier, so both write its entry; a later program one of them
+    may find already written by the other, which is the cache working); a third process loads
+    every program and traces none of rotorjax's cores; this process, with the disk not used
+    (``ROTORJAX_KEEP_PROGRAMS=off``: traced and exported here), gives the same bits.
     Bit-identical, not close: a program read back from disk is the module traced here, so
     any difference is a defect."""
     cache = tmp_path / "cache"
-    started = [_run(tmp_path, f"first{i}", cache) for i in range(2)]  # both running at once
+    started = [_run(tmp_path, f"first{i}", cache, together=2) for i in range(2)]  # both running at once
     first = [_finish(*p) for p in started]
     for counts, _, _ in first:
-        assert counts["built"] >= 2 and counts["loaded"] == 0, counts
+        assert counts["built"] >= 1 and counts["built"] + counts["loaded"] >= 2 and counts["rebuilt"] == 0, counts
     counts, warm, stderr = _finish(*_run(tmp_path, "warm", cache))
     assert counts["built"] == 0 and counts["loaded"] >= 2 and counts["rebuilt"] == 0, counts
     assert "kept program" not in stderr  # no corrupt or stale warning after the concurrent writes
