@@ -181,9 +181,14 @@ def _error_outside(c, speed, f, n):
     bad = (speed < f[0]) | (speed > f[-1])
     lo, hi = concrete(f[0]), concrete(f[-1])
     table = "of its `frequency`" if lo is None else f"[{lo}, {hi}] rad/s"  # traced inside jit
-    msg = (f"BearingElement at node {n}: speed outside the tabulated range {table}; "
-           "extend `frequency` or pass extrapolation='hold'")
-    return eqx.error_if(c, bad, msg)
+    return eqx.error_if(c, bad, _outside_message(n, table))
+
+
+def _outside_message(n, table, at=""):
+    """The one message for a speed outside bearing `n`'s table (`table`: its range, as text;
+    `at`: where and at which speed, where known)."""
+    return (f"BearingElement at node {n}: speed outside the tabulated range {table}{at}; "
+            "extend `frequency` or pass extrapolation='hold'")
 
 
 _HOLD_TEMPLATES = {}
@@ -232,8 +237,7 @@ def check_tables_here(rotor, speeds, where):
     for i, f in zip(raising, tables):
         outside = s[(s < f[0]) | (s > f[-1])]
         if outside.size:
-            raise RuntimeError(f"BearingElement at node {bearings[i].n}: speed outside the tabulated range "
-                               f"[{f[0]}, {f[-1]}] rad/s ({where} at {outside[0]} rad/s); extend "
-                               "`frequency` or pass extrapolation='hold'")
+            raise RuntimeError(_outside_message(bearings[i].n, f"[{f[0]}, {f[-1]}] rad/s",
+                                                f" ({where} at {outside[0]} rad/s)"))
         new[i] = _held(bearings[i])
     return eqx.tree_at(lambda r: r.bearing_elements, rotor, tuple(new))
