@@ -472,6 +472,40 @@ def test_floquet_onset_equals_linear_threshold():
     assert abs(float(res.speed) - ref) <= THRESHOLD_RTOL * ref, (float(res.speed), ref)
 
 
+def test_harmonic_balance_branch_loses_stability_at_the_linear_threshold():
+    """Harmonic balance continued in speed with journal bearings, against the closed forms. With a
+    vanishing unbalance (1e-8 kg m: an orbit of ~2e-5 c) the synchronous orbit sits at the static
+    equilibrium and its monodromy is the linearised rotor's, so at the branch's first speed
+    - HB's static term is the journals' closed-form (Ocvirk) equilibrium, and its largest Floquet
+      multiplier the cylindrical whirl's eigenvalue ``lam`` through Newmark's map over one period,
+      ``|(1 + lam h / 2) / (1 - lam h / 2)|^N`` (h = T / N, N = 64 steps; the average-acceleration
+      rule is the trapezoidal rule, whose map of a linear mode this is exactly; ``e^{lam T}`` is
+      3e-5 away): both to 1e-6, the orbit's second-order effect being ~(2e-5)^2 (measured 4e-9
+      and 2e-9);
+    - the branch is stable up to one Neimark-Sacker point, at the linear threshold (the Hopf point
+      of the equilibrium): THRESHOLD_RTOL (measured 1.4e-8)."""
+    rotor, steps = _rigid_rotor(), 64
+    problem = rj.HarmonicBalanceProblem(rotor, (rj.Unbalance(0, 1e-8),), harmonics=2, steps_per_period=steps)
+    lo, hi = 1150.0, 1280.0
+    branch = rj.continuation(problem, (lo, hi), h0=0.3, h_max=0.5, max_points=12)
+    n = int(branch.n_points)
+    speeds, stable = np.asarray(branch.speed)[:n], np.asarray(branch.stable)[:n]
+    assert speeds[0] == lo
+    e = _eccentricity(_ocvirk(lo, W_RIGID, **RIGID))
+    phi = np.arctan(np.pi * np.sqrt(1 - e**2) / (4 * e))
+    q_eq = np.tile(e * RIGID["c"] * np.array([np.sin(phi), -np.cos(phi)]), 2)  # nodes 0, 1: (x, y)
+    assert _rel(np.asarray(branch.x)[0, :4], q_eq) <= 1e-6  # x = [Q2_0 | Re Q2_1, Im Q2_1 | ...]
+    lam, h = _reference_growth(lo), 2 * np.pi / lo / steps
+    mu_ref = abs((1 + lam * h / 2) / (1 - lam * h / 2)) ** steps
+    mu = float(np.max(np.abs(np.asarray(branch.multipliers)[0])))
+    assert abs(mu - mu_ref) <= 1e-6 * mu_ref, (mu, mu_ref)
+    ns = [b for b in branch.bifurcations if b.kind == "neimark_sacker"]
+    assert len(ns) == 1 and bool(ns[0].converged)
+    ref = _reference_threshold()
+    assert abs(float(ns[0].speed) - ref) <= THRESHOLD_RTOL * ref, (float(ns[0].speed), ref)
+    np.testing.assert_array_equal(stable, speeds < float(ns[0].speed))
+
+
 @pytest.fixture(scope="module")
 def runs():
     """PDIM and the monolithic reference from the equilibrium, with a small unbalance (stable:

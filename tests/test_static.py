@@ -193,7 +193,8 @@ def test_time_response_rests_at_and_settles_to_the_static_equilibrium():
     equilibrium the rotor stays there (1e-12 of the deflection: round-off of 2 500 steps), PDIM
     equals the monolithic Newmark–Newton solve (1e-9, the bound of every nonlinear law), and
     dropped from the centre it settles onto the same equilibrium (1e-6 after 0.3 s: the
-    journals' film damping decays the drop to ~2e-8)."""
+    journals' film damping decays the drop to ~7e-8 at the drop's 4e-5 s step, 2e-8 at 2e-5;
+    Newmark's fixed point is the static equilibrium at any step)."""
     rotor, speed = _journal_rotor(), 300.0
     q_static = np.asarray(rj.static(rotor, speed).displacement)
     scale = np.abs(q_static).max()
@@ -201,7 +202,7 @@ def test_time_response_rests_at_and_settles_to_the_static_equilibrium():
     np.testing.assert_allclose(np.asarray(rest.q), np.broadcast_to(q_static, rest.q.shape), atol=1e-12 * scale)
     mono = rj.time_response(rotor, speed, 0.05, 2e-5, x0="static", gravity=G, solver=rj.MonolithicNewmark())
     np.testing.assert_allclose(np.asarray(mono.q), np.asarray(rest.q), atol=1e-9 * scale)
-    drop = rj.time_response(rotor, speed, 0.3, 2e-5, gravity=G, save_every=500)
+    drop = rj.time_response(rotor, speed, 0.3, 4e-5, gravity=G, save_every=250)
     np.testing.assert_allclose(np.asarray(drop.q[-1]), q_static, atol=1e-6 * scale)
     assert np.abs(np.asarray(drop.q[1]) - q_static).max() > 0.1 * scale  # it did fall
     loaded = rj.Rotor(rotor.shaft_elements, rotor.disk_elements,
