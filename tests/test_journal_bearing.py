@@ -195,9 +195,9 @@ def test_static_and_orbit_forces_closed_form(film):
     assert np.all(np.abs(np.asarray(F0)) <= 1e-12 * mu * speed * R * L**3 / c**2)
 
 
-def _quad_force(q, v, speed):
+def _quad_force(q, v, speed, geo=GEOM):
     """scipy.quad of the positive part of the axially integrated Reynolds pressure."""
-    R, L, c, mu = GEOM["D"] / 2, GEOM["L"], GEOM["c"], GEOM["mu"]
+    R, L, c, mu = geo["D"] / 2, geo["L"], geo["c"], geo["mu"]
 
     def P(t):
         h = c - q[0] * np.cos(t) - q[1] * np.sin(t)
@@ -410,11 +410,12 @@ def _rigid_rotor(**geometry):
     return rj.Rotor([shaft], disks, [], nonlinear_elements=bearings)
 
 
-def _reference_growth(speed, **geometry):
-    """The cylindrical whirl's least stable eigenvalue (numpy), closed-form coefficients."""
+def _reference_growth(speed, W=W_RIGID, m=M_PER_BEARING, **geometry):
+    """The cylindrical whirl's least stable eigenvalue (numpy), closed-form coefficients: a journal
+    of mass m under load W (default the rigid rotor's)."""
     geo = {**RIGID, **geometry}
-    K, C = _friswell(_eccentricity(_ocvirk(speed, W_RIGID, **geo)), W_RIGID, geo["c"], speed)
-    A = np.block([[np.zeros((2, 2)), np.eye(2)], [-K / M_PER_BEARING, -C / M_PER_BEARING]])
+    K, C = _friswell(_eccentricity(_ocvirk(speed, W, **geo)), W, geo["c"], speed)
+    A = np.block([[np.zeros((2, 2)), np.eye(2)], [-K / m, -C / m]])
     lam = np.linalg.eigvals(A)
     return lam[np.argmax(lam.real)]
 
@@ -537,6 +538,117 @@ def test_pdim_matches_monolithic(runs):
     assert _rel(pdim.qdot, mono.qdot) <= PDIM_VS_MONOLITHIC_RTOL
     # With no unbalance the rotor rests at the equilibrium that `matrices` linearises about.
     assert np.max(np.abs(np.asarray(rest.q) - q0)) <= 1e-10 * RIGID["c"]
+
+
+# ---- the Hopf bifurcation at the threshold ----------------------------------------
+
+# The cycle's radius coefficient from rj.hopf against the independent normal form below: its
+# third derivatives are central differences (steps 1e-3 and 5e-4 of the clearance, Richardson-
+# extrapolated: the two differ by 1e-4, the extrapolation's residue is ~1e-7) and the rigid
+# rotor's 4-state model leaves out the shaft's bending (1e-5 of the supports' compliance):
+# measured 3.5e-8 and 6.5e-8 (the light and the heavy load).
+HOPF_RADIUS_RTOL = 1e-4
+# Re lambda' by central differences of the closed-form growth rate (relative step 1e-4:
+# truncation ~1e-8; measured 1.5e-9 and 6e-10).
+CROSSING_RTOL = 1e-6
+
+
+def _hopf_reference(speed, m, w, h):
+    """``(l1, q, crossing)`` of one journal of the rigid rotor (mass m, load w along -y) in its short
+    bearing at `speed`: Kuznetsov's (2004, eq. 3.20 times the frequency) first Lyapunov coefficient
+    of the 4-state system in the state ``(q / c, q' / (c speed))``, with the film force by
+    `_quad_force` (scipy.quad between brentq's cavitation ends) and its second and third
+    derivatives by central differences of step h along real directions, made multilinear by
+    polarisation; A from Friswell's closed-form coefficients; ``Re lambda'`` by central
+    differences of `_reference_growth`'s closed form with the equilibrium moving with the speed."""
+    c = RIGID["c"]
+    e = _eccentricity(_ocvirk(speed, w, **RIGID))
+    phi = np.arctan(np.pi * np.sqrt(1 - e**2) / (4 * e))
+    u0 = np.array([e * np.sin(phi), -e * np.cos(phi), 0.0, 0.0])
+
+    def f(u):
+        force = _quad_force(c * u[:2], c * speed * u[2:], speed, RIGID) - np.array([0.0, w])
+        return np.concatenate([speed * u[2:], force / (m * c * speed)])
+
+    K, C = _friswell(e, w, c, speed)
+    A = np.block([[np.zeros((2, 2)), speed * np.eye(2)], [-K / (m * speed), -C / m]])
+    lam, V = np.linalg.eig(A)
+    upper = np.flatnonzero(lam.imag > 0)
+    j = upper[np.argmin(np.abs(lam[upper].real))]  # the critical pair's upper member
+    omega, q = lam[j].imag, V[:, j] / np.linalg.norm(V[:, j])
+    lam_t, W_t = np.linalg.eig(A.T)
+    p = W_t[:, np.argmin(np.abs(lam_t + 1j * omega))]
+    p = p / np.conj(np.vdot(p, q))  # <p, q> = conj(p) . q = 1
+
+    def d2(a):
+        return (f(u0 + h * a) - 2 * f(u0) + f(u0 - h * a)) / h**2
+
+    def d3(a):
+        return (f(u0 + 2 * h * a) - 2 * f(u0 + h * a) + 2 * f(u0 - h * a) - f(u0 - 2 * h * a)) / (2 * h**3)
+
+    def parts(z):
+        return ((z.real, 1.0), (z.imag, 1j))
+
+    def B(x, y):
+        return sum(s * t * (d2(a + b) - d2(a - b)) / 4 for a, s in parts(x) for b, t in parts(y))
+
+    def C3(x, y, z):
+        return sum(s * t * r * (d3(a + b + g) - d3(a + b - g) - d3(a - b + g) + d3(a - b - g)) / 24
+                   for a, s in parts(x) for b, t in parts(y) for g, r in parts(z))
+
+    qb = np.conj(q)
+    l1 = 0.5 * np.real(np.vdot(p, C3(q, q, qb)) - 2 * np.vdot(p, B(q, np.linalg.solve(A, B(q, qb))))
+                       + np.vdot(p, B(qb, np.linalg.solve(2j * omega * np.eye(4) - A, B(q, q)))))
+    d = 1e-4 * speed
+
+    def growth(s):
+        K, C = _friswell(_eccentricity(_ocvirk(s, w, **RIGID)), w, c, s)
+        lam = np.linalg.eigvals(np.block([[np.zeros((2, 2)), np.eye(2)], [-K / m, -C / m]]))
+        return lam.real.max()
+
+    return l1, q, (growth(speed + d) - growth(speed - d)) / (2 * d)
+
+
+def _reference_radius(speed, m, w):
+    """The journal orbit's radius coefficient ``2 sigma_max([Re q_xy, -Im q_xy]) c sqrt(|Re lambda'
+    / l1|)`` (invariant under the eigenvector's scaling), Richardson-extrapolated in h; l1's sign."""
+    out = []
+    for h in (1e-3, 5e-4):
+        l1, q, crossing = _hopf_reference(speed, m, w, h)
+        sigma = np.linalg.svd(np.stack([q[:2].real, -q[:2].imag], axis=1), compute_uv=False)[0]
+        out.append(2 * sigma * RIGID["c"] * np.sqrt(abs(crossing / l1)))
+    return out[1] + (out[1] - out[0]) / 3, l1, crossing
+
+
+@pytest.mark.filterwarnings("ignore::scipy.integrate.IntegrationWarning")
+def test_hopf_character_and_cycle_match_an_independent_normal_form():
+    """`rj.hopf` of the rigid symmetric rotor in two short bearings under gravity (the journals carry
+    no load of their own): its threshold and whirl ratio are the closed form's; its crossing rate,
+    character and cycle radius are those of the independent normal form `_hopf_reference`, at a
+    light load (eccentricity 0.075 at the threshold: subcritical, l1 > 0) and a heavy one (50 kg a
+    journal, 0.47: supercritical). The same compiled analysis serves both (new values only).
+    By the same reference the character changes at an eccentricity of 0.141 at the threshold
+    (bisection of its l1 over the disk mass: at its threshold a rigid rotor in short bearings is a
+    one-parameter family), and the threshold's eccentricity tends to ~0.75 as the load grows (0.753
+    at 1500 kg a journal), the short-bearing rigid rotor's stability limit. Threshold and whirl
+    ratio: THRESHOLD_RTOL (measured 4e-15 and 2e-15)."""
+    mat = rj.Material(rho=RHO, E=2.1e11, G_s=8.1e10)
+    shaft = rj.ShaftElement(L_SHAFT, 0.0, D_SHAFT, mat, beta=SHAFT_BETA)
+    bearings = [rj.JournalBearing(n, **RIGID) for n in (0, 1)]
+    for disk, e_expected, supercritical in ((M_DISK, 0.075, False), (50.0, 0.47, True)):
+        disks = [rj.DiskElement(n, disk, 1e-3, 2e-3) for n in (0, 1)]
+        h = rj.hopf(rj.Rotor([shaft], disks, [], nonlinear_elements=bearings), (600.0, 2000.0), gravity=9.81)
+        m = disk + M_PER_BEARING - M_DISK
+        w, speed = m * 9.81, float(h.speed)
+        ref_speed = brentq(lambda s: _reference_growth(s, W=w, m=m).real, 600.0, 2000.0, xtol=1e-13, rtol=1e-15)
+        assert abs(speed - ref_speed) <= THRESHOLD_RTOL * ref_speed
+        lam = _reference_growth(ref_speed, W=w, m=m)
+        assert abs(float(h.whirl_ratio) - abs(lam.imag) / ref_speed) <= THRESHOLD_RTOL
+        assert _eccentricity(_ocvirk(ref_speed, w, **RIGID)) == pytest.approx(e_expected, abs=0.005)
+        radius, l1, crossing = _reference_radius(ref_speed, m, w)
+        assert float(h.crossing) == pytest.approx(crossing, rel=CROSSING_RTOL)
+        assert bool(h.supercritical) == supercritical == (l1 < 0)
+        np.testing.assert_allclose(np.asarray(h.radius), radius, rtol=HOPF_RADIUS_RTOL)
 
 
 # ---- bad input --------------------------------------------------------------------
