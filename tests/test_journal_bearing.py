@@ -463,12 +463,12 @@ def test_rigid_rotor_modal():
 
 def test_floquet_onset_equals_linear_threshold():
     """The nonlinear model (film force plus load) rests at the equilibrium that `matrices`
-    linearises about, and Newmark's average acceleration maps Re lambda = 0 onto |mu| = 1: so the
-    Floquet onset of a vanishing unbalance is the linear threshold. The unbalance (1e-8 kg m,
-    an orbit of ~1e-9 m = 2e-5 c) shifts it by O(amplitude^2); the shooting tolerance is loosened
-    to 1e-8 because the orbit's velocity scale is that small."""
+    linearises about, and Newmark's average acceleration maps Re lambda = 0 onto |mu| = 1 at any
+    step (16 a period here): so the Floquet onset of a vanishing unbalance is the linear threshold.
+    The unbalance (1e-8 kg m, an orbit of ~1e-9 m = 2e-5 c) shifts it by O(amplitude^2); the
+    shooting tolerance is loosened to 1e-8 because the orbit's velocity scale is that small."""
     res = rj.onset_speed(_rigid_rotor(), [rj.Unbalance(0, 1e-8)], (1100.0, 1300.0),
-                         settings=rj.ShootingSettings(tol=1e-8))
+                         settings=rj.ShootingSettings(steps_per_period=16, tol=1e-8))
     ref = _reference_threshold()
     assert abs(float(res.speed) - ref) <= THRESHOLD_RTOL * ref, (float(res.speed), ref)
 
