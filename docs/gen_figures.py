@@ -740,6 +740,82 @@ def journal_static_hopf(out):
 
 
 @figure
+def journal_hopf(out):
+    """Second methods, journal bearings: `rj.hopf`'s character and cycle against the independent
+    normal form of `tests/test_journal_bearing.py` (the rigid rotor in two short bearings)."""
+    import warnings
+
+    import test_journal_bearing as tjb
+    from scipy.integrate import IntegrationWarning
+    from scipy.optimize import brentq
+
+    warnings.filterwarnings("ignore", category=IntegrationWarning)  # as the test: quad's round-off notice
+    # (a), (b): the character over the load, the reference's l1 of one journal; rj.hopf at two loads
+    def growth(s, m, w):
+        try:
+            return tjb._reference_growth(s, W=w, m=m).real
+        except ValueError:  # the closed-form root's polish outside its range (e ~ 1): not a crossing
+            return np.nan
+
+    def threshold(m, w):
+        grid = np.geomspace(300.0, 2e4, 120)
+        g = [growth(s, m, w) for s in grid]
+        i = next(i for i in range(len(g) - 1) if g[i] < 0 < g[i + 1])
+        return brentq(lambda s: tjb._reference_growth(s, W=w, m=m).real, grid[i], grid[i + 1], xtol=1e-12)
+
+    extra = tjb.M_PER_BEARING - tjb.M_DISK
+    sweep = []
+    for disk in np.sort(np.concatenate([np.geomspace(2.0, 1500.0, 12), [8.0, 9.5, 11.0, 13.0]])):
+        m = disk + extra
+        ws = threshold(m, m * 9.81)
+        e = tjb._eccentricity(tjb._ocvirk(ws, m * 9.81, **tjb.RIGID))
+        sweep.append((e, tjb._hopf_reference(ws, m, m * 9.81, 1e-3)[0]))
+    sweep = np.array(sweep)
+    a, b = 5.0, 20.0  # the character's change, bisected on the disk mass
+    for _ in range(10):
+        mid = 0.5 * (a + b)
+        m = mid + extra
+        ws = threshold(m, m * 9.81)
+        a, b = (mid, b) if tjb._hopf_reference(ws, m, m * 9.81, 1e-3)[0] > 0 else (a, mid)
+    m = 0.5 * (a + b) + extra
+    e_change = tjb._eccentricity(tjb._ocvirk(threshold(m, m * 9.81), m * 9.81, **tjb.RIGID))
+    MEASURED["journal_hopf_change"] = e_change
+    mat = rj.Material(rho=tjb.RHO, E=2.1e11, G_s=8.1e10)
+    shaft = rj.ShaftElement(tjb.L_SHAFT, 0.0, tjb.D_SHAFT, mat, beta=tjb.SHAFT_BETA)
+    bearings = [rj.JournalBearing(k, **tjb.RIGID) for k in (0, 1)]
+    points, errors = [], []
+    for disk in (tjb.M_DISK, 50.0):
+        disks = [rj.DiskElement(k, disk, 1e-3, 2e-3) for k in (0, 1)]
+        rotor = rj.Rotor([shaft], disks, [], nonlinear_elements=bearings)
+        h = rj.hopf(rotor, (600.0, 2000.0), gravity=9.81)
+        m = disk + extra
+        ws = threshold(m, m * 9.81)
+        radius, l1, crossing = tjb._reference_radius(ws, m, m * 9.81)
+        e = tjb._eccentricity(tjb._ocvirk(ws, m * 9.81, **tjb.RIGID))
+        # rj.hopf normalises the critical vector over both journals, which move alike: its l1 is half
+        # the one-journal l1 (the radius, a physical amplitude, is normalisation-free)
+        points.append((e, 2 * float(h.lyapunov), bool(h.supercritical)))
+        errors += [(f"threshold\n{disk:.0f} kg", abs(float(h.speed) / ws - 1), tjb.THRESHOLD_RTOL),
+                   (f"crossing\n{disk:.0f} kg", abs(float(h.crossing) / crossing - 1), tjb.CROSSING_RTOL),
+                   (f"radius\n{disk:.0f} kg", float(np.max(_rel(np.asarray(h.radius), radius))), tjb.HOPF_RADIUS_RTOL)]
+    MEASURED["journal_hopf"] = max(err for label, err, _ in errors if label.startswith("radius"))
+
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4.4))
+    ax[0].plot(sweep[:, 0], sweep[:, 1], "k.-", lw=1, label="independent normal form (scipy.quad film)")
+    for k, (e, l1, sup) in enumerate(points):
+        ax[0].plot([e], [l1], "s" if sup else "^", color="C2" if sup else "C3", ms=10,
+                   label=f"rj.hopf: {'super' if sup else 'sub'}critical")
+    ax[0].axhline(0.0, color="0.5", lw=0.8)
+    ax[0].axvline(e_change, color="C1", ls="--", lw=1, label=f"character changes at e = {e_change:.3f}")
+    ax[0].set_yscale("symlog", linthresh=10.0)
+    ax[0].set(xlabel="journal eccentricity at the threshold", ylabel="first Lyapunov coefficient, one journal (1/s)",
+              title="(a) sub- (l1 > 0) or supercritical (l1 < 0)")
+    ax[0].legend(fontsize=7)
+    _strip(ax[1], errors, "(b) rj.hopf against the closed form and the normal form")
+    _save(fig, out, "validation_journal_hopf.png")
+
+
+@figure
 def raimondi_boyd(out):
     """The finite film (`rj.FiniteFilm`) against Raimondi & Boyd's tables, as the test compares them."""
     import test_finite_film as ff
