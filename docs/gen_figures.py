@@ -747,7 +747,6 @@ def journal_hopf(out):
 
     import test_journal_bearing as tjb
     from scipy.integrate import IntegrationWarning
-    from scipy.optimize import brentq
 
     warnings.filterwarnings("ignore", category=IntegrationWarning)  # as the test: quad's round-off notice
     # (a), (b): the character over the load, the reference's l1 of one journal; rj.hopf at two loads
@@ -757,41 +756,32 @@ def journal_hopf(out):
         except ValueError:  # the closed-form root's polish outside its range (e ~ 1): not a crossing
             return np.nan
 
-    def threshold(m, w):
+    def at_threshold(disk):
+        """``(threshold, journal mass, its weight, eccentricity there)`` of `_rigid_rotor(disk)`."""
+        m = tjb._journal_mass(disk)
         grid = np.geomspace(300.0, 2e4, 120)
-        g = [growth(s, m, w) for s in grid]
+        g = [growth(s, m, m * 9.81) for s in grid]
         i = next(i for i in range(len(g) - 1) if g[i] < 0 < g[i + 1])
-        return brentq(lambda s: tjb._reference_growth(s, W=w, m=m).real, grid[i], grid[i + 1], xtol=1e-12)
+        ws = tjb._reference_threshold(grid[i], grid[i + 1], W=m * 9.81, m=m)
+        return ws, m, m * 9.81, np.hypot(*tjb._ocvirk_position(ws, m * 9.81))
 
-    extra = tjb.M_PER_BEARING - tjb.M_DISK
-    sweep = []
-    for disk in np.sort(np.concatenate([np.geomspace(2.0, 1500.0, 12), [8.0, 9.5, 11.0, 13.0]])):
-        m = disk + extra
-        ws = threshold(m, m * 9.81)
-        e = tjb._eccentricity(tjb._ocvirk(ws, m * 9.81, **tjb.RIGID))
-        sweep.append((e, tjb._hopf_reference(ws, m, m * 9.81, 1e-3)[0]))
-    sweep = np.array(sweep)
+    def l1_of(disk):
+        ws, m, w, e = at_threshold(disk)
+        return e, tjb._hopf_reference(ws, m, w, 1e-3)[0]
+
+    disks = np.sort(np.concatenate([np.geomspace(2.0, 1500.0, 12), [8.0, 9.5, 11.0, 13.0]]))
+    sweep = np.array([l1_of(d) for d in disks])
     a, b = 5.0, 20.0  # the character's change, bisected on the disk mass
     for _ in range(10):
         mid = 0.5 * (a + b)
-        m = mid + extra
-        ws = threshold(m, m * 9.81)
-        a, b = (mid, b) if tjb._hopf_reference(ws, m, m * 9.81, 1e-3)[0] > 0 else (a, mid)
-    m = 0.5 * (a + b) + extra
-    e_change = tjb._eccentricity(tjb._ocvirk(threshold(m, m * 9.81), m * 9.81, **tjb.RIGID))
+        a, b = (mid, b) if l1_of(mid)[1] > 0 else (a, mid)
+    e_change = at_threshold(0.5 * (a + b))[3]
     MEASURED["journal_hopf_change"] = e_change
-    mat = rj.Material(rho=tjb.RHO, E=2.1e11, G_s=8.1e10)
-    shaft = rj.ShaftElement(tjb.L_SHAFT, 0.0, tjb.D_SHAFT, mat, beta=tjb.SHAFT_BETA)
-    bearings = [rj.JournalBearing(k, **tjb.RIGID) for k in (0, 1)]
     points, errors = [], []
     for disk in (tjb.M_DISK, 50.0):
-        disks = [rj.DiskElement(k, disk, 1e-3, 2e-3) for k in (0, 1)]
-        rotor = rj.Rotor([shaft], disks, [], nonlinear_elements=bearings)
-        h = rj.hopf(rotor, (600.0, 2000.0), gravity=9.81)
-        m = disk + extra
-        ws = threshold(m, m * 9.81)
-        radius, l1, crossing = tjb._reference_radius(ws, m, m * 9.81)
-        e = tjb._eccentricity(tjb._ocvirk(ws, m * 9.81, **tjb.RIGID))
+        h = rj.hopf(tjb._rigid_rotor(disk, load=None), (600.0, 2000.0), gravity=9.81)
+        ws, m, w, e = at_threshold(disk)
+        radius, l1, crossing = tjb._reference_radius(ws, m, w)
         # rj.hopf normalises the critical vector over both journals, which move alike: its l1 is half
         # the one-journal l1 (the radius, a physical amplitude, is normalisation-free)
         points.append((e, 2 * float(h.lyapunov), bool(h.supercritical)))
@@ -802,7 +792,7 @@ def journal_hopf(out):
 
     fig, ax = plt.subplots(1, 2, figsize=(11, 4.4))
     ax[0].plot(sweep[:, 0], sweep[:, 1], "k.-", lw=1, label="independent normal form (scipy.quad film)")
-    for k, (e, l1, sup) in enumerate(points):
+    for e, l1, sup in points:
         ax[0].plot([e], [l1], "s" if sup else "^", color="C2" if sup else "C3", ms=10,
                    label=f"rj.hopf: {'super' if sup else 'sub'}critical")
     ax[0].axhline(0.0, color="0.5", lw=0.8)

@@ -396,13 +396,14 @@ W_RIGID = M_PER_BEARING * 9.81
 SHAFT_BETA = 4e-6  # s: a damping ratio beta w / 2 ~ 0.05 for the 24 400 rad/s bending mode
 
 
-def _rigid_rotor(**geometry):
-    """A rigid symmetric rotor: 5 kg at each bearing node, a nearly massless stiff shaft; the
-    bearings' geometry RIGID, or as given (c, L, mu: traced for the threshold gradient)."""
+def _rigid_rotor(disk=M_DISK, load=W_RIGID, **geometry):
+    """A rigid symmetric rotor: a `disk` kg disk at each bearing node, a nearly massless stiff shaft;
+    the bearings' geometry RIGID, or as given (c, L, mu: traced for the threshold gradient), each
+    carrying `load` (None: the weight comes from gravity, as `rj.hopf` takes it)."""
     mat = rj.Material(rho=RHO, E=2.1e11, G_s=8.1e10)
-    disks = [rj.DiskElement(n, M_DISK, 1e-3, 2e-3) for n in (0, 1)]
+    disks = [rj.DiskElement(n, disk, 1e-3, 2e-3) for n in (0, 1)]
     geo = {**RIGID, **geometry}
-    bearings = [rj.JournalBearing(n, **geo, load=W_RIGID, tag=f"journal {n}") for n in (0, 1)]
+    bearings = [rj.JournalBearing(n, **geo, load=load, tag=f"journal {n}") for n in (0, 1)]
     # Stiffness-proportional shaft damping: zero on a rigid translation (the cylindrical whirl's
     # reference is unchanged), it damps the bending mode (24 400 rad/s), which is otherwise
     # undamped and puts a Floquet multiplier on the unit circle at every speed.
@@ -420,8 +421,22 @@ def _reference_growth(speed, W=W_RIGID, m=M_PER_BEARING, **geometry):
     return lam[np.argmax(lam.real)]
 
 
-def _reference_threshold(**geometry):
-    return brentq(lambda w: _reference_growth(w, **geometry).real, 600.0, 2000.0, xtol=1e-13, rtol=1e-15)
+def _reference_threshold(lo=600.0, hi=2000.0, **model):
+    """The speed in (lo, hi) where `_reference_growth` (of `model`: W, m, geometry) crosses zero."""
+    return brentq(lambda w: _reference_growth(w, **model).real, lo, hi, xtol=1e-13, rtol=1e-15)
+
+
+def _journal_mass(disk):
+    """The mass one journal of `_rigid_rotor(disk)` carries, kg."""
+    return disk + M_PER_BEARING - M_DISK
+
+
+def _ocvirk_position(speed, w):
+    """The short bearing's closed-form equilibrium under a load w along -y (spin > 0), in
+    clearances: ``e (sin phi, -cos phi)``, as in test_equilibrium_closed_form."""
+    e = _eccentricity(_ocvirk(speed, w, **RIGID))
+    phi = np.arctan(np.pi * np.sqrt(1 - e**2) / (4 * e))
+    return e * np.array([np.sin(phi), -np.cos(phi)])
 
 
 def _threshold(p):
@@ -492,9 +507,7 @@ def test_harmonic_balance_branch_loses_stability_at_the_linear_threshold():
     n = int(branch.n_points)
     speeds, stable = np.asarray(branch.speed)[:n], np.asarray(branch.stable)[:n]
     assert speeds[0] == lo
-    e = _eccentricity(_ocvirk(lo, W_RIGID, **RIGID))
-    phi = np.arctan(np.pi * np.sqrt(1 - e**2) / (4 * e))
-    q_eq = np.tile(e * RIGID["c"] * np.array([np.sin(phi), -np.cos(phi)]), 2)  # nodes 0, 1: (x, y)
+    q_eq = np.tile(RIGID["c"] * _ocvirk_position(lo, W_RIGID), 2)  # nodes 0, 1: (x, y)
     assert _rel(np.asarray(branch.x)[0, :4], q_eq) <= 1e-6  # x = [Q2_0 | Re Q2_1, Im Q2_1 | ...]
     lam, h = _reference_growth(lo), 2 * np.pi / lo / steps
     mu_ref = abs((1 + lam * h / 2) / (1 - lam * h / 2)) ** steps
@@ -513,12 +526,9 @@ def runs():
     1000 rad/s is below the 1218 rad/s threshold), and PDIM with none (same compiled program)."""
     rotor = _rigid_rotor()
     speed = 1000.0
-    # The closed-form equilibrium (as in test_equilibrium_closed_form: load along -y, spin > 0).
-    e = _eccentricity(_ocvirk(speed, W_RIGID, **RIGID))
-    phi = np.arctan(np.pi * np.sqrt(1 - e**2) / (4 * e))
     q0 = np.zeros(rotor.ndof)
     for n in (0, 1):
-        q0[translation_dofs(n)] = e * RIGID["c"] * np.array([np.sin(phi), -np.cos(phi)])
+        q0[translation_dofs(n)] = RIGID["c"] * _ocvirk_position(speed, W_RIGID)
     x0 = (jnp.asarray(q0), jnp.zeros(rotor.ndof))
     newton = dict(rtol=1e-12, atol=1e-18, max_iter=30)
     args = dict(save_every=10, x0=x0)
@@ -562,9 +572,8 @@ def _hopf_reference(speed, m, w, h):
     polarisation; A from Friswell's closed-form coefficients; ``Re lambda'`` by central
     differences of `_reference_growth`'s closed form with the equilibrium moving with the speed."""
     c = RIGID["c"]
-    e = _eccentricity(_ocvirk(speed, w, **RIGID))
-    phi = np.arctan(np.pi * np.sqrt(1 - e**2) / (4 * e))
-    u0 = np.array([e * np.sin(phi), -e * np.cos(phi), 0.0, 0.0])
+    u0 = np.concatenate([_ocvirk_position(speed, w), [0.0, 0.0]])
+    e = np.hypot(*u0[:2])
 
     def f(u):
         force = _quad_force(c * u[:2], c * speed * u[2:], speed, RIGID) - np.array([0.0, w])
@@ -600,13 +609,8 @@ def _hopf_reference(speed, m, w, h):
     l1 = 0.5 * np.real(np.vdot(p, C3(q, q, qb)) - 2 * np.vdot(p, B(q, np.linalg.solve(A, B(q, qb))))
                        + np.vdot(p, B(qb, np.linalg.solve(2j * omega * np.eye(4) - A, B(q, q)))))
     d = 1e-4 * speed
-
-    def growth(s):
-        K, C = _friswell(_eccentricity(_ocvirk(s, w, **RIGID)), w, c, s)
-        lam = np.linalg.eigvals(np.block([[np.zeros((2, 2)), np.eye(2)], [-K / m, -C / m]]))
-        return lam.real.max()
-
-    return l1, q, (growth(speed + d) - growth(speed - d)) / (2 * d)
+    crossing = (_reference_growth(speed + d, W=w, m=m).real - _reference_growth(speed - d, W=w, m=m).real) / (2 * d)
+    return l1, q, crossing
 
 
 def _reference_radius(speed, m, w):
@@ -632,15 +636,11 @@ def test_hopf_character_and_cycle_match_an_independent_normal_form():
     one-parameter family), and the threshold's eccentricity tends to ~0.75 as the load grows (0.753
     at 1500 kg a journal), the short-bearing rigid rotor's stability limit. Threshold and whirl
     ratio: THRESHOLD_RTOL (measured 4e-15 and 2e-15)."""
-    mat = rj.Material(rho=RHO, E=2.1e11, G_s=8.1e10)
-    shaft = rj.ShaftElement(L_SHAFT, 0.0, D_SHAFT, mat, beta=SHAFT_BETA)
-    bearings = [rj.JournalBearing(n, **RIGID) for n in (0, 1)]
     for disk, e_expected, supercritical in ((M_DISK, 0.075, False), (50.0, 0.47, True)):
-        disks = [rj.DiskElement(n, disk, 1e-3, 2e-3) for n in (0, 1)]
-        h = rj.hopf(rj.Rotor([shaft], disks, [], nonlinear_elements=bearings), (600.0, 2000.0), gravity=9.81)
-        m = disk + M_PER_BEARING - M_DISK
+        h = rj.hopf(_rigid_rotor(disk, load=None), (600.0, 2000.0), gravity=9.81)
+        m = _journal_mass(disk)
         w, speed = m * 9.81, float(h.speed)
-        ref_speed = brentq(lambda s: _reference_growth(s, W=w, m=m).real, 600.0, 2000.0, xtol=1e-13, rtol=1e-15)
+        ref_speed = _reference_threshold(W=w, m=m)
         assert abs(speed - ref_speed) <= THRESHOLD_RTOL * ref_speed
         lam = _reference_growth(ref_speed, W=w, m=m)
         assert abs(float(h.whirl_ratio) - abs(lam.imag) / ref_speed) <= THRESHOLD_RTOL
