@@ -48,10 +48,13 @@ def pytest_runtest_protocol(item, nextitem):
 
 
 def pytest_runtest_logfinish(nodeid, location):
+    if "wall" not in _now:  # xdist's controller: it reports the workers' tests, it ran none
+        return
     row = dict(test=nodeid, wall=_now["wall"] + time.perf_counter(), cpu=_now["cpu"] + time.process_time(),
                hits=_now["count:" + HITS], compiles=_now["count:" + EVENTS["compile"]])
     row.update({name: _now[event] for name, event in EVENTS.items()})
     _rows.append(row)
+    _now.clear()
 
 
 def pytest_sessionfinish(session):
