@@ -842,6 +842,92 @@ def raimondi_boyd(out):
     _save(fig, out, "validation_raimondi_boyd.png")
 
 
+MARGINS = ROOT / "docs" / "data" / "validation_margins.json"
+VALIDATION_PAGE = ROOT / "docs" / "validation.md"
+MARGIN_FLOOR = 1e-17  # an exact check (no difference at all) is drawn here, hollow
+
+
+def validation_rows():
+    """``[(section, figure cell, [test keys])]``: every row of the validation page's tables, in order."""
+    import re
+
+    section, rows = None, []
+    for line in VALIDATION_PAGE.read_text().splitlines():
+        if line.startswith("## "):
+            section = line[3:].strip()
+        elif line.startswith("|") and "`tests/" in line:
+            cells = [c.strip() for c in line.strip().strip("|").split("|")]
+            rows.append((section, cells[-2], re.findall(r"`(tests/\w+\.py::\w+)`", cells[-1])))
+    return rows
+
+
+@figure
+def margins(out):
+    """Figures M1, M2, ...: every row's largest recorded fraction of its bound, one figure per section.
+
+    The record is the suite's (tests/margins.py, ``ROTORJAX_MARGINS``): docs/data/validation_margins.json,
+    which .ci/run rewrites from CI's own run before the site is built. A row whose figure cell names
+    ``Mk`` must have a record for at least one of its tests (the others may check a status or an
+    identity): the build fails otherwise.
+    """
+    import re
+
+    record = json.loads(MARGINS.read_text())
+    tests = record["tests"]
+    MEASURED["margins_written"] = record["written"]
+    drawn = {}  # k -> [(label, fraction, checks)]
+    missing = []
+    for section, cell, keys in validation_rows():
+        found = re.findall(r"\bM(\d+)\b", cell)
+        if not found:
+            continue
+        k = int(found[0])
+        recorded = [key for key in keys if key in tests]  # a row's other tests may check a status or an identity
+        if not recorded:
+            missing.append(f"{section}: {', '.join(keys)}")
+            continue
+        label = recorded[0].split("::")[1].removeprefix("test_")
+        label = (label[:45] + "...") if len(label) > 48 else label
+        if len(recorded) > 1:
+            label += f" (+{len(recorded) - 1})"
+        fraction = max(tests[key]["fraction"] for key in recorded)
+        module = recorded[0].split("::")[0].removeprefix("tests/test_").removesuffix(".py")
+        drawn.setdefault(k, []).append((label, fraction, sum(tests[key]["checks"] for key in recorded), section,
+                                        module))
+    if missing:
+        raise SystemExit("gen_figures: validation rows name an M figure but the suite's record "
+                         f"({MARGINS.relative_to(ROOT)}) has no checks of any of their tests: " + "; ".join(missing))
+    for rows in drawn.values():  # a name two test files share: the file's name after it
+        names = [row[0] for row in rows]
+        for i, row in enumerate(rows):
+            if names.count(row[0]) > 1:
+                rows[i] = (f"{row[0]} [{row[4]}]",) + row[1:]
+    every = [row for rows in drawn.values() for row in rows]
+    MEASURED["margins_rows"] = len(every)
+    MEASURED["margins_checks"] = sum(row[2] for row in every)
+    MEASURED["margins_largest"] = max(row[1] for row in every)
+    for k, rows in sorted(drawn.items()):
+        n = len(rows)
+        fig, ax = plt.subplots(figsize=(9.5, 1.5 + 0.2 * n))
+        y = np.arange(n)[::-1]
+        f = np.array([max(row[1], MARGIN_FLOOR) for row in rows])
+        exact = np.array([row[1] == 0 for row in rows])
+        ax.hlines(y, MARGIN_FLOOR, f, color="0.8", lw=1)
+        ax.semilogx(f[~exact], y[~exact], "o", color="C0", ms=5, label="largest fraction of its bound used")
+        ax.semilogx(f[exact], y[exact], "o", mfc="none", color="C0", ms=5, label="exact: no difference")
+        ax.axvline(1.0, color="k", lw=1.5, label="the bound")
+        for yi, row in zip(y, rows):
+            ax.text(2.0, yi, f"{row[2]}", va="center", fontsize=6.5, color="0.35")
+        ax.set_yticks(y, [row[0] for row in rows], fontsize=7)
+        ax.set_xlim(MARGIN_FLOOR / 3, 30)
+        ax.set_ylim(-0.7, n + 0.4)
+        ax.text(2.0, n - 0.3, "checks", va="bottom", fontsize=6.5, color="0.35")
+        ax.set_xlabel("largest |difference| / bound over the row's checks", fontsize=8)
+        ax.set_title(f"M{k}. {rows[0][3]}: the margin of each row", fontsize=9, pad=22)
+        ax.legend(fontsize=7, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=3, frameon=False)
+        _save(fig, out, f"validation_margins_{k}.png")
+
+
 def main(out):
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -850,7 +936,8 @@ def main(out):
         t = time.perf_counter()
         fn(out)
         print(f"gen_figures: {fn.__name__} {time.perf_counter() - t:.1f} s", file=sys.stderr)
-    (out / "measured.json").write_text(json.dumps({k: float(v) for k, v in MEASURED.items()}, indent=1) + "\n")
+    measured = {k: v if isinstance(v, str) else float(v) for k, v in MEASURED.items()}
+    (out / "measured.json").write_text(json.dumps(measured, indent=1) + "\n")
     print(f"gen_figures: all {time.perf_counter() - start:.1f} s", file=sys.stderr)
 
 

@@ -90,7 +90,7 @@ def _figures():
     tests = sorted({TESTS / f"{m}.py" for m in re.findall(r"\b(\w+)\b", script.read_text())
                     if (TESTS / f"{m}.py").is_file()})
     key = _fingerprint(ROOT / "rotorjax", script, ROOT / "docs" / "snippets", ROOT / "docs" / "data",
-                       TESTS / "data", *tests)
+                       ROOT / "docs" / VALIDATION_PAGE, TESTS / "data", *tests)  # the page: its rows' M figures
     if _fresh(key_file, key):
         log.info(f"figures: up to date ({out.relative_to(ROOT)})")
         return
@@ -192,7 +192,7 @@ def _measured(match):
     if name not in values:
         raise PluginError(f"{{{{ measured.{name} }}}}: docs/gen_figures.py measures no {name!r} "
                           f"(it measures {sorted(values)})")
-    return format(values[name], fmt)
+    return values[name] if isinstance(values[name], str) else format(values[name], fmt)
 
 
 def on_page_markdown(markdown, page, config, files):

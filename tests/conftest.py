@@ -41,6 +41,10 @@ import pytest  # noqa: E402
 import rotorjax as rj  # noqa: E402
 from rotorjax._infra.memory_maps import MAP_LIMIT, map_count  # noqa: E402
 
+# the suite's record of how close each check came to its bound (tests/margins.py; the validation page's M figures)
+from margins import (pytest_runtest_setup, pytest_runtest_teardown, pytest_sessionfinish,  # noqa: E402,F401
+                     pytest_testnodedown)
+
 
 @pytest.fixture(scope="session", autouse=True)
 def float64():

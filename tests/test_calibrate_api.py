@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 import rotorjax as rj
+from margins import assert_below
 
 # ---- tolerances (each named once) ------------------------------------------
 # Recovered parameters from exact synthetic targets: critical speeds are
@@ -72,7 +73,7 @@ def test_recovers_known_parameters_and_reports_them():
     assert cal.success
     for n, v in TRUE.items():
         np.testing.assert_allclose(cal.params[n], v, rtol=RECOVERY_RTOL)
-    assert np.max(np.abs(np.asarray(cal.relative_errors))) < 1e-10
+    assert_below(np.max(np.abs(np.asarray(cal.relative_errors))), 1e-10)
     assert len(cal.starts) == 1 and cal.starts[0].params == cal.params
     # two well-determined parameters: two non-zero singular values, both determined
     assert np.all(cal.identifiability.determined())
@@ -119,7 +120,7 @@ def test_identifiability_finds_the_undetermined_combination():
                        bounds={"E": (1e11, 3e11), "rho": (5000.0, 10000.0)}, max_steps=40)
     rep = cal.identifiability
     sv = np.asarray(rep.singular_values)
-    assert sv[1] < NULL_SV_RTOL * sv[0]
+    assert_below(sv[1], NULL_SV_RTOL * sv[0])
     det, undet = np.asarray(rep.directions[0]), np.asarray(rep.directions[1])
     np.testing.assert_allclose(np.abs(det), [2**-0.5] * 2, rtol=1e-6)
     assert det[0] * det[1] < 0  # log E - log rho: the ratio is determined

@@ -26,6 +26,7 @@ import numpy as np
 import pytest
 
 import rotorjax as rj
+from margins import assert_below
 
 # ---- tolerances (each named once) ------------------------------------------
 # Printed reference values: half a unit of the last printed digit.
@@ -60,7 +61,7 @@ PIN = 1e15
 def _assert_printed(actual, printed):
     for a, p in zip(np.atleast_1d(actual), printed):
         tol = PRINTED_HALF_UNIT * 10.0 ** -len(p.split(".")[1])
-        assert abs(a - float(p)) <= tol, f"{a!r} vs printed {p}"
+        assert_below(abs(a - float(p)), tol, f"{a!r} vs printed {p}", or_equal=True)
 
 
 def euler_frequencies():

@@ -32,6 +32,7 @@ import pytest
 
 import rotorjax as rj
 from rotorjax import RESULTS
+from margins import assert_below
 
 rs = pytest.importorskip("ross")
 
@@ -105,7 +106,7 @@ def test_level1_matches_ross(compressor):
                         cross_coupling_range=tuple(ref["range"]), n_grid=ref["num"], throw=False)
     assert res.result == RESULTS.successful
     np.testing.assert_array_equal(np.asarray(res.cross_coupling), ref["stiffness"])
-    assert _relative(res.log_dec, ref["log_dec"]) <= ROSS_RTOL
+    assert_below(_relative(res.log_dec, ref["log_dec"]), ROSS_RTOL, or_equal=True)
     np.testing.assert_allclose(float(res.q0), ref["q0"], rtol=ROSS_RTOL)
     np.testing.assert_allclose(float(res.whirl_frequency), ref["whirl_frequency"], rtol=ROSS_RTOL)
     # one assumed stage: Q_A ~ 2.5e5 N/m, far below Q_0 ~ 3e7 N/m, the log dec there well above 0.1

@@ -31,6 +31,7 @@ from rotorjax._periodic.continuation import Bifurcation, continuation
 from rotorjax._periodic.shooting import ShootingProblem
 from rotorjax._periodic.harmonic_balance import HarmonicBalanceProblem
 from rotorjax._infra.results import RESULTS
+from margins import assert_below
 
 STEPS = 32
 SETTINGS = rj.ShootingSettings(steps_per_period=STEPS)
@@ -169,11 +170,11 @@ def test_branch_turns_around_both_folds(branch, duffing):
     # on the cubic checked against `radii` above) within the step's prewarp shift.
     np.testing.assert_allclose([lower, upper], discrete_folds(mats, steps=None), rtol=CONTINUOUS_FOLD_RTOL)
     for b in folds:
-        assert abs(complex(b.multiplier) - 1.0) < FOLD_MULTIPLIER_ATOL
+        assert_below(abs(complex(b.multiplier) - 1.0), FOLD_MULTIPLIER_ATOL)
         # The amplitude is the double root there; it moves linearly with the location error
         # along the branch (1e-10 balanced units = 2e-15 m): 1e-8 relative.
         r_ref = double_root_radii(mats, float(b.speed))
-        assert np.min(np.abs(r_ref - float(b.amplitude[0]))) <= 1e-8 * float(b.amplitude[0])
+        assert_below(np.min(np.abs(r_ref - float(b.amplitude[0]))), 1e-8 * float(b.amplitude[0]), or_equal=True)
 
 
 def test_middle_segment_unstable_outer_stable(branch):
@@ -184,14 +185,15 @@ def test_middle_segment_unstable_outer_stable(branch):
     mu = _valid(res, "multipliers")
     back = mu[ts < 0]
     crit = back[np.arange(len(back)), np.argmax(np.abs(back), axis=1)]
-    assert np.all(np.abs(crit.imag) <= 1e-6 * np.abs(crit)) and np.all(crit.real > 1)
+    assert_below(np.abs(crit.imag) / np.abs(crit), 1e-6, or_equal=True)  # real multipliers: folds
+    assert np.all(crit.real > 1)
 
 
 def test_amplitudes_follow_the_closed_form(branch, duffing):
     _, mats = duffing
     res = branch
     for w, a in zip(_valid(res, "speed"), _valid(res, "amplitude")[:, 0]):
-        assert np.min(np.abs(discrete_radii(mats, w) - a)) <= RADIUS_RTOL * a, (w, a)
+        assert_below(np.min(np.abs(discrete_radii(mats, w) - a)), RADIUS_RTOL * a, (w, a), or_equal=True)
 
 
 # ---------------------------------------------------------------- the gradient of a fold
@@ -232,7 +234,7 @@ def test_first_neimark_sacker_point_is_the_onset_speed():
     assert ns and bool(ns[0].converged)
     onset = rj.onset_speed(rotor, ub, TURBO_RANGE, n_bracket=2, settings=TURBO_SETTINGS, tol=1e-12)
     np.testing.assert_allclose(float(ns[0].speed), float(onset.speed), rtol=NS_RTOL)
-    assert abs(abs(complex(ns[0].multiplier)) - 1.0) < 1e-8
+    assert_below(abs(abs(complex(ns[0].multiplier)) - 1.0), 1e-8)
     # Stable before it, unstable after: the branch's own multipliers.
     speed, stable = _valid(res, "speed"), _valid(res, "stable")
     np.testing.assert_array_equal(stable, speed < float(ns[0].speed))
@@ -297,7 +299,7 @@ def test_harmonic_balance_branch_folds_equal_the_continuous_closed_form(duffing,
     assert len(folds) == 2
     np.testing.assert_allclose(folds, fold_speeds(), rtol=1e-9)
     for w, a in zip(_valid(res, "speed"), _valid(res, "amplitude")[:, 0]):
-        assert np.min(np.abs(radii(w, rotor=rotor) - a)) <= 1e-9 * a, (w, a)
+        assert_below(np.min(np.abs(radii(w, rotor=rotor) - a)), 1e-9 * a, (w, a), or_equal=True)
     # Stability from the PDIM monodromy of the reconstructed orbit (256 steps per period): the
     # middle branch, between the folds, is unstable; the outer ones stable.
     ts, stable = _valid(res, "tangent_speed"), _valid(res, "stable")

@@ -23,6 +23,7 @@ import pytest
 
 import rotorjax as rj
 from rotorjax._elements.shaft import shear_coefficient
+from margins import assert_below
 
 # ---- tolerances (each named once) ------------------------------------------
 # Literature values are compared to half a unit of their last printed digit
@@ -54,7 +55,7 @@ def _printed(value: str, unit=PRINTED_HALF_UNIT):
 def _assert_printed(actual, printed, scale=1.0, unit=PRINTED_HALF_UNIT):
     for a, p in zip(np.atleast_1d(actual), np.atleast_1d(printed)):
         v, tol = _printed(p, unit)
-        assert abs(a * scale - v) <= tol, f"{a * scale!r} vs printed {p}"
+        assert_below(abs(a * scale - v), tol, f"{a * scale!r} vs printed {p}", or_equal=True)
 
 
 @pytest.fixture(scope="module")

@@ -15,6 +15,7 @@ from bad_input import raises_naming as _bad
 
 import rotorjax as rj
 from rotorjax import RESULTS
+from margins import assert_below
 
 rs = pytest.importorskip("ross")
 
@@ -71,7 +72,10 @@ def test_neutral_band_is_round_off():
             lam = np.linalg.eigvals(np.asarray(state_matrix(sm.M, sm.damping(), sm.stiffness(0.0))))
             band = NEUTRAL_EPS_MULTIPLE * lam.size * np.finfo(float).eps * np.max(np.abs(lam))
             least = np.max(lam.real) if inside else np.max(lam.real[np.abs(lam.imag) > 0])
-            assert (np.max(np.abs(lam.real)) <= 0.1 * band) if inside else (least < -100 * band)
+            if inside:  # an undamped rotor's round-off: at most a tenth of the band
+                assert_below(np.max(np.abs(lam.real)), 0.1 * band, or_equal=True)
+            else:
+                assert least < -100 * band
 
 
 # ---- frequency and forced response against ROSS 2.3 -------------------------
@@ -116,8 +120,8 @@ def _check_frf(theirs, ours, speeds, inputs, outputs):
         for i, a in enumerate(inputs):
             for o, b in enumerate(outputs):
                 expected = array[_ross_index(*b), _ross_index(*a), :]
-                assert _relative(res.at(b, a), expected) <= ROSS_RTOL, (kind, a, b)
-                assert _relative(res.response[:, o, i], expected) <= ROSS_RTOL
+                assert_below(_relative(res.at(b, a), expected), ROSS_RTOL, (kind, a, b), or_equal=True)
+                assert_below(_relative(res.response[:, o, i], expected), ROSS_RTOL, or_equal=True)
 
 
 def _check_forced(theirs, ours, speeds, probe):
@@ -132,17 +136,17 @@ def _check_forced(theirs, ours, speeds, probe):
     res = rj.forced_response(ours, speeds, [rj.HarmonicForce(node, "x", 10.0, 0.4),
                                             rj.HarmonicForce(node, "y", 5.0, -0.2)], reduction=None)
     assert bool(res.success)
-    assert _relative(res.response, ref.forced_resp[_ross_lateral(ours.n_nodes)].T) <= ROSS_RTOL
+    assert_below(_relative(res.response, ref.forced_resp[_ross_lateral(ours.n_nodes)].T), ROSS_RTOL, or_equal=True)
     read = res.at(probe)
     ross_read = [rs.results.Orbit.calculate_amplitude(
         SimpleNamespace(ru_e=ref.forced_resp[_ross_index(node, "x"), k],
                         rv_e=ref.forced_resp[_ross_index(node, "y"), k]), float(probe.angle))
         for k in range(len(speeds))]
     amp, phase = (np.array(v) for v in zip(*ross_read))
-    assert _relative(read.peak, amp) <= ROSS_RTOL
+    assert_below(_relative(read.peak, amp), ROSS_RTOL, or_equal=True)
     np.testing.assert_allclose(np.asarray(read.peak_to_peak), 2 * amp, rtol=ROSS_RTOL)
     # ROSS's phase lag 2 pi - mod(arg a, 2 pi) lies in (0, 2 pi]: the same angle modulo 2 pi
-    assert np.max(np.abs(np.angle(np.exp(1j * (np.asarray(read.phase) - phase))))) <= ROSS_RTOL
+    assert_below(np.max(np.abs(np.angle(np.exp(1j * (np.asarray(read.phase) - phase))))), ROSS_RTOL, or_equal=True)
 
 
 def test_frequency_and_forced_response_match_ross_rotor_example(ross_example):
@@ -174,7 +178,8 @@ def test_frequency_and_forced_response_match_ross_compressor(ross_compressor):
     outputs = [(10, "x"), (20, "y"), (30, "y"), (30, "beta")]
     res = rj.frequency_response(ours, COMPRESSOR_SPEEDS, [(30, "y")], outputs, reduction=None)
     for o, b in enumerate(outputs):
-        assert _relative(res.response[:, o, 0], ref.freq_resp[_ross_index(*b), _ross_index(30, "y"), :]) <= ROSS_RTOL
+        assert_below(_relative(res.response[:, o, 0], ref.freq_resp[_ross_index(*b), _ross_index(30, "y"), :]),
+                     ROSS_RTOL, or_equal=True)
     _check_forced(theirs, ours, COMPRESSOR_SPEEDS, rj.Probe(30, -0.4))
 
 

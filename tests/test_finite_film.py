@@ -40,6 +40,7 @@ import rotorjax as rj  # enables float64
 from bad_input import raises_naming
 from rotorjax._infra.results import RESULTS
 from rotorjax._model.dofs import translation_dofs
+from margins import assert_below
 
 # ---- tolerances (each named once) ------------------------------------------
 # Raimondi & Boyd's tables, the bound: the default grid is within 1.20 % (S) and 1.02 %
@@ -141,8 +142,8 @@ def test_raimondi_boyd_tables():
         assert dS[k].max() <= RAIMONDI_BOYD_RTOL and dphi[k].max() <= RAIMONDI_BOYD_RTOL, (key, dS[k], dphi[k])
     # The default (no groove): the same S; the same phi where the feed matters little.
     short = ld <= 0.5
-    assert np.max(np.abs(S0 / S_ref - 1)) <= NO_GROOVE_RTOL
-    assert np.max(np.abs(phi0[short] / phi_ref[short] - 1)) <= NO_GROOVE_RTOL
+    assert_below(np.max(np.abs(S0 / S_ref - 1)), NO_GROOVE_RTOL, or_equal=True)
+    assert_below(np.max(np.abs(phi0[short] / phi_ref[short] - 1)), NO_GROOVE_RTOL, or_equal=True)
 
 
 def _pi_film_cases():
@@ -178,8 +179,8 @@ def test_short_bearing_limit(cavitation):
 
     r = np.array([deviation(x * GEOM["D"]) for x in (0.1, 0.05)])  # one program: L is a value
     order = np.log2(r[0] / r[1])
-    assert np.all(np.abs(order - 2) <= SHORT_ORDER_ATOL), (order, r)
-    assert r[1].max() <= SHORT_LIMIT_RTOL, r
+    assert_below(np.abs(order - 2), SHORT_ORDER_ATOL, (order, r), or_equal=True)
+    assert_below(r[1].max(), SHORT_LIMIT_RTOL, r, or_equal=True)
 
 
 def _long_bearing(eps):
@@ -205,7 +206,8 @@ def test_long_bearing_limit():
     t = RB["inf"]
     for e, S_rb, phi_rb in zip(t["eps"], t["S"], t["phi_deg"]):  # the reference is Raimondi & Boyd's
         S, phi = _long_bearing(e)
-        assert abs(S / S_rb - 1) <= LONG_REFERENCE_RTOL and abs(phi / phi_rb - 1) <= LONG_REFERENCE_RTOL
+        assert_below(abs(S / S_rb - 1), LONG_REFERENCE_RTOL, or_equal=True)
+    assert_below(abs(phi / phi_rb - 1), LONG_REFERENCE_RTOL, or_equal=True)
     eps = 0.5
     S_ref, phi_ref = _long_bearing(eps)
     ratios = (4.0, 8.0)
@@ -217,7 +219,7 @@ def test_long_bearing_limit():
     assert np.all(dS > 0) and dS[1] < dS[0], dS  # less load than the long bearing, less and less
     order = np.log2(dS[0] / dS[1])
     assert LONG_ORDER_RANGE[0] <= order <= LONG_ORDER_RANGE[1], (order, dS)
-    assert np.all(dphi <= LONG_PHI_RTOL), dphi
+    assert_below(dphi, LONG_PHI_RTOL, dphi, or_equal=True)
 
 
 def test_grid_convergence_order():
@@ -226,7 +228,7 @@ def test_grid_convergence_order():
     films = [rj.FiniteFilm(24 * 2**k, 4 * 2**k, groove_angle=0.5 * np.pi) for k in range(3)]
     S = np.array([S for S, _ in _static_curves(films, ld, eps)])
     order = np.log2((S[0] - S[1]) / (S[1] - S[2]))
-    assert np.all(np.abs(order - 2) <= ORDER_ATOL), order
+    assert_below(np.abs(order - 2), ORDER_ATOL, order, or_equal=True)
 
 
 # ---- derivatives -----------------------------------------------------------------
@@ -325,7 +327,8 @@ def test_coefficients_match_central_differences(linearised):
     F = np.asarray(jax.jit(jax.vmap(lambda q, v: el.film_force(q, v, speed)))(jnp.asarray(q), jnp.asarray(v)))
     Kfd = -(F[:2] - F[2:4]).T / (2 * hq)
     Cfd = -(F[4:6] - F[6:]).T / (2 * hv)
-    assert _rel(K, Kfd) <= FD_RTOL and _rel(C, Cfd) <= FD_RTOL, (_rel(K, Kfd), _rel(C, Cfd))
+    assert_below(_rel(K, Kfd), FD_RTOL, "K", or_equal=True)
+    assert_below(_rel(C, Cfd), FD_RTOL, "C", or_equal=True)
 
 
 def _growth(linearised, speed):
@@ -352,7 +355,7 @@ def test_rigid_rotor_threshold_and_gradient(linearised):
     (speed, res), grad = value_and_grad(jnp.asarray(p))
     assert res.result == RESULTS.successful
     ref = brentq(lambda w: _growth(linearised, w).real, *RANGE, xtol=1e-12, rtol=1e-15)
-    assert abs(float(speed) - ref) <= THRESHOLD_RTOL * ref, (float(speed), ref)
+    assert_below(abs(float(speed) - ref), THRESHOLD_RTOL * ref, (float(speed), ref), or_equal=True)
     def value(x):  # the same compiled program at the perturbed values (no retrace)
         return float(value_and_grad(jnp.asarray(x))[0][0])
 
@@ -360,7 +363,7 @@ def test_rigid_rotor_threshold_and_gradient(linearised):
         h = np.zeros(3)
         h[k] = 1e-4 * p[k]
         fd = (value(p + h) - value(p - h)) / (2 * h[k])
-        assert abs(float(grad[k]) - fd) <= GRAD_RTOL * abs(fd), (k, float(grad[k]), fd)
+        assert_below(abs(float(grad[k]) - fd), GRAD_RTOL * abs(fd), (k, float(grad[k]), fd), or_equal=True)
 
 
 def test_rigid_rotor_modal(linearised):

@@ -33,6 +33,7 @@ from rotorjax._infra.results import RESULTS
 
 sys.path.insert(0, str(Path(__file__).parent))
 import nonlinear_models as nm  # noqa: E402
+from margins import assert_below
 
 # Closed-form radius vs HB: the closed form is exact for the circular whirl; HB
 # stops at a scaled residual <= 1e-10 (one length scale 1e-3 m of motion through
@@ -114,7 +115,7 @@ def test_hb_equals_extrapolated_shooting(aniso):
     # Shooting alone is off by its O(dt^2) error (~1e-4 at 512 steps); extrapolated, it is not.
     assert relative(s2, richardson) > 10 * ORBIT_RTOL
     e3, e9 = relative(hb3.x0, richardson), relative(hb9.x0, richardson)
-    assert e9 <= ORBIT_RTOL, e9
+    assert_below(e9, ORBIT_RTOL, e9, or_equal=True)
     # The truncation error falls fast with H (smooth orbit): ~1e-4 at H = 3.
     assert e3 > 100 * e9, (e3, e9)
     # The orbit really has higher harmonics: the third is ~4e-3 of the first at the disk.
@@ -134,7 +135,7 @@ def test_hb_multipliers_equal_shooting_multipliers(aniso):
     d = relative(shot.x0, hb3.x0)
     mu, ref = np.asarray(hb3.multipliers), np.asarray(shot.multipliers)
     gap = max(np.min(np.abs(ref - m)) for m in mu)
-    assert gap <= 4 * np.pi * d, (gap, d)
+    assert_below(gap, 4 * np.pi * d, (gap, d), or_equal=True)
     assert bool(hb3.stable) == bool(np.max(np.abs(ref)) < 1)
     np.testing.assert_allclose(np.abs(mu), np.sort(np.abs(mu))[::-1])  # decreasing modulus
     assert np.all(np.isnan(np.asarray(hb9.multipliers))) and not bool(hb9.stable)  # not computed
@@ -162,7 +163,7 @@ def test_hb_reaches_every_closed_form_branch(three_branches, harmonics):
         np.testing.assert_allclose(float(res.amplitude(DISK)), r, rtol=CLOSED_FORM_RTOL)
         Q = np.abs(np.asarray(res.coefficients))
         others = np.delete(Q, 1, axis=0)
-        assert others.max() <= ZERO_HARMONIC_RTOL * Q[1].max()
+        assert_below(others.max(), ZERO_HARMONIC_RTOL * Q[1].max(), or_equal=True)
         # Circular forward whirl: y = -i x at the disk.
         Qx, Qy = np.asarray(res.coefficients[1, 4 * DISK:4 * DISK + 2])
         np.testing.assert_allclose(Qy, -1j * Qx, rtol=0, atol=ZERO_HARMONIC_RTOL * abs(Qx))

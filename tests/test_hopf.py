@@ -30,8 +30,8 @@ def test_normal_form(s):
     """``x' = -y + s x r^2, y' = x + s y r^2`` is ``r' = s r^3``; with ``q = (1, -i)/sqrt 2``,
     ``|x| = sqrt 2 |z|``, so ``l1 = 2 s`` exactly (round-off)."""
     lam, _, l1 = _l1(lambda x: jnp.array([-x[1] + s * x[0] * (x @ x), x[0] + s * x[1] * (x @ x)]), 2)
-    assert complex(lam) == pytest.approx(1j, abs=1e-14)
-    assert float(l1) == pytest.approx(2 * s, rel=1e-12)
+    np.testing.assert_allclose(complex(lam), 1j, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(float(l1), 2 * s, rtol=1e-12)
 
 
 def test_van_der_pol_cycle_amplitude():
@@ -41,7 +41,7 @@ def test_van_der_pol_cycle_amplitude():
     lam, q, l1 = _l1(lambda x: jnp.array([x[1], -(x[0] ** 2) * x[1] - x[0]]), 2)
     assert float(l1) < 0
     amplitude_per_sqrt_mu = 2 * np.sqrt(0.5 / -float(l1)) * abs(complex(q[0]))
-    assert amplitude_per_sqrt_mu == pytest.approx(2.0, rel=1e-12)
+    np.testing.assert_allclose(amplitude_per_sqrt_mu, 2.0, rtol=1e-12)
 
 
 K, CE, CI = 1e5, 20.0, 60.0  # each support: N/m, N s/m; the rotating damping, N s/m

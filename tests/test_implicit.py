@@ -29,6 +29,7 @@ import rotorjax  # noqa: F401  (enables float64)
 from rotorjax._elements.black_childs import axial_velocity
 from rotorjax._infra.implicit import implicit_root, implicit_scalar_root
 from rotorjax._integrate.newmark import NewtonSettings, newton_solve, solve_small
+from margins import assert_below
 
 EXACT_RTOL = 1e-12
 FD_RTOL = 1e-7
@@ -94,7 +95,7 @@ def test_scalar_root_forward_reverse_and_finite_differences(which):
     f = lambda p: cubic_root(p[0], p[1], which)
     p = jnp.array([a, b])
     assert float(f(p)) == float(cubic_newton(a, b)[0])  # the value is the root itself
-    assert abs(float(cubic_residual(f(p), (a, b)))) < 1e-12
+    assert_below(abs(float(cubic_residual(f(p), (a, b)))), 1e-12)
     np.testing.assert_allclose(np.asarray(jax.grad(f)(p)), exact, rtol=EXACT_RTOL)  # reverse
     np.testing.assert_allclose(np.asarray(jax.jacrev(f)(p)), exact, rtol=EXACT_RTOL)
     np.testing.assert_allclose(np.asarray(jax.jacfwd(f)(p)), exact, rtol=EXACT_RTOL)  # forward

@@ -34,6 +34,7 @@ from rotorjax._infra.results import RESULTS
 from rotorjax._studies.post import amplitude_spectrum, orbit, peaks, poincare
 from rotorjax._infra.tolerances import (NEWTON_ATOL_PER_CLEARANCE, NEWTON_MAX_ITER, NEWTON_RTOL,
                                   seal_newton_tolerances)
+from margins import assert_below
 
 # ---- tolerances (each named once) ------------------------------------------
 # PDIM vs monolithic: the same equations solved to Newton rtol 1e-12; the
@@ -160,8 +161,8 @@ def test_pdim_matches_monolithic(nonlinear_run):
     e = np.hypot(pdim.q[:, 8], pdim.q[:, 9]) / 2e-4
     assert 0.3 < e.max() < 0.5  # the seal force is well into its nonlinear range
     assert bool(pdim.success) and bool(mono.success)
-    assert _rel(pdim.q, mono.q) <= PDIM_VS_MONOLITHIC_RTOL
-    assert _rel(pdim.qdot, mono.qdot) <= PDIM_VS_MONOLITHIC_RTOL
+    assert_below(_rel(pdim.q, mono.q), PDIM_VS_MONOLITHIC_RTOL, or_equal=True)
+    assert_below(_rel(pdim.qdot, mono.qdot), PDIM_VS_MONOLITHIC_RTOL, or_equal=True)
 
 
 def test_pdim_matches_monolithic_two_seals():
@@ -171,7 +172,7 @@ def test_pdim_matches_monolithic_two_seals():
     pdim = time_response(*args, save_every=50, solver=rj.PDIM(**NEWTON))
     mono = time_response(*args, save_every=50, solver=MonolithicNewmark(**NEWTON))
     assert np.hypot(*pdim.q[:, translation_dofs(4)].T).max() / 1e-4 > 0.3  # cubic term ~10 %
-    assert _rel(pdim.q, mono.q) <= PDIM_VS_MONOLITHIC_RTOL
+    assert_below(_rel(pdim.q, mono.q), PDIM_VS_MONOLITHIC_RTOL, or_equal=True)
 
 
 def test_pdim_matches_monolithic_turbopump():
@@ -186,7 +187,7 @@ def test_pdim_matches_monolithic_turbopump():
     e = np.hypot(*pdim.q[:, translation_dofs(node)].T) / rotor.seal_elements[0].clearance
     assert 0.4 < e.max() < 0.9
     assert bool(pdim.success) and bool(mono.success)
-    assert _rel(pdim.q, mono.q) <= PDIM_VS_MONOLITHIC_RTOL
+    assert_below(_rel(pdim.q, mono.q), PDIM_VS_MONOLITHIC_RTOL, or_equal=True)
 
 
 def test_linear_pdim_matches_dense_solve():
@@ -196,7 +197,7 @@ def test_linear_pdim_matches_dense_solve():
     pdim = time_response(*args, save_every=50)
     mono = time_response(*args, save_every=50, solver=MonolithicNewmark())
     assert pdim.max_newton_iterations == 0
-    assert _rel(pdim.q, mono.q) <= PDIM_VS_MONOLITHIC_RTOL
+    assert_below(_rel(pdim.q, mono.q), PDIM_VS_MONOLITHIC_RTOL, or_equal=True)
 
 
 # ---- accuracy ----------------------------------------------------------------
@@ -217,7 +218,7 @@ def test_second_order_convergence(seal_rotor, nonlinear_run):
     steps = np.array([2000, 4000, 8000])
     errors = [_rel(run(n), ref) for n in steps]
     slope = np.polyfit(np.log(T / steps), np.log(errors), 1)[0]
-    assert abs(slope - ORDER) <= ORDER_MARGIN, (slope, errors)
+    assert_below(abs(slope - ORDER), ORDER_MARGIN, (slope, errors), or_equal=True)
 
 
 @pytest.mark.parametrize("speed", [0.0, 300.0])
@@ -234,7 +235,7 @@ def test_energy_conserved_undamped_linear(speed):
     M, K = np.asarray(s.M), np.asarray(s.stiffness(0.0))
     q, qd = np.asarray(resp.q), np.asarray(resp.qdot)
     energy = 0.5 * np.einsum("ti,ij,tj->t", qd, M, qd) + 0.5 * np.einsum("ti,ij,tj->t", q, K, q)
-    assert np.max(np.abs(energy / energy[0] - 1)) <= ENERGY_RTOL
+    assert_below(np.max(np.abs(energy / energy[0] - 1)), ENERGY_RTOL, or_equal=True)
 
 
 def _steady_state_error(rotor, magnitude, **newton):
@@ -257,13 +258,13 @@ def _steady_state_error(rotor, magnitude, **newton):
 
 
 def test_linear_steady_state_matches_frequency_domain():
-    assert _steady_state_error(_rotor(cxx=3000.0), 2e-4) <= FREQUENCY_DOMAIN_RTOL
+    assert_below(_steady_state_error(_rotor(cxx=3000.0), 2e-4), FREQUENCY_DOMAIN_RTOL, or_equal=True)
 
 
 def test_tiny_unbalance_seal_matches_linearised_seal():
     """Eccentricity ~1e-5: the nonlinear seal acts as its linearisation (`matrices`)."""
     rotor = _rotor([_seal()], cxx=3000.0)
-    assert _steady_state_error(rotor, 1e-7, solver=rj.PDIM(**NEWTON)) <= FREQUENCY_DOMAIN_RTOL
+    assert_below(_steady_state_error(rotor, 1e-7, solver=rj.PDIM(**NEWTON)), FREQUENCY_DOMAIN_RTOL, or_equal=True)
 
 
 # ---- faults ----------------------------------------------------------------
@@ -355,7 +356,7 @@ def test_step_map_jacobian_matches_finite_differences(seal_rotor):
     v = scale * jax.random.normal(jax.random.PRNGKey(1), y.shape)
     Jv = jax.jit(lambda y: jax.jacfwd(step)(y) @ v)(y)
     fd = jax.jit(lambda y: (step(y + FD_STEP * v) - step(y - FD_STEP * v)) / (2 * FD_STEP))(y)
-    assert _rel(Jv, fd) <= FD_RTOL
+    assert_below(_rel(Jv, fd), FD_RTOL, or_equal=True)
 
 
 def test_gradient_through_time_response_matches_finite_differences(seal_rotor):
@@ -370,7 +371,7 @@ def test_gradient_through_time_response_matches_finite_differences(seal_rotor):
     K0, h = 2e5, 2e5 * FD_STEP
     grad = jax.jit(jax.grad(objective))(K0)
     fd = (objective(K0 + h) - objective(K0 - h)) / (2 * h)
-    assert abs(grad - fd) <= FD_RTOL * abs(fd)
+    assert_below(abs(grad - fd), FD_RTOL * abs(fd), or_equal=True)
 
 
 # ---- post-processing -------------------------------------------------------

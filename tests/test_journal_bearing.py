@@ -59,6 +59,7 @@ from bad_input import raises_naming
 from rotorjax._infra.results import RESULTS
 from rotorjax._integrate.monolithic import MonolithicNewmark
 from rotorjax._model.dofs import translation_dofs
+from margins import assert_below
 
 # ---- tolerances (each named once) ------------------------------------------
 # Closed-form film forces, equilibrium e and phi: the 256-node quadrature is at round-off up to
@@ -187,12 +188,12 @@ def test_static_and_orbit_forces_closed_form(film):
             assert Ft == pytest.approx(np.sign(speed) * k / 4 * np.pi * e / (1 - e**2) ** 1.5, rel=1e-14)
         err = max(abs(f @ er - Fr), abs(f @ et - Ft)) / np.hypot(Fr, Ft)
         worst = max(worst, err)
-    assert worst <= CLOSED_FORM_RTOL, worst
+    assert_below(worst, CLOSED_FORM_RTOL, worst, or_equal=True)
     # A journal whirling at exactly half the spin on a centred orbit feels no force (v_eff = 0).
     speed = 1500 * RPM
     er, et = _polar(0.4)
     F0 = film(jnp.asarray([0.7 * c * er]), jnp.asarray([0.7 * c * 0.5 * speed * et]), jnp.asarray([speed]))
-    assert np.all(np.abs(np.asarray(F0)) <= 1e-12 * mu * speed * R * L**3 / c**2)
+    assert_below(np.abs(np.asarray(F0)), 1e-12 * mu * speed * R * L**3 / c**2, or_equal=True)
 
 
 def _quad_force(q, v, speed, geo=GEOM):
@@ -230,7 +231,7 @@ def test_general_motion_matches_reynolds_quadrature(film):
     q, v = (np.array(x) for x in zip(*cases))
     F = np.asarray(film(jnp.asarray(q), jnp.asarray(v), jnp.full(len(cases), speed)))
     worst = max(_rel(f, _quad_force(qi, vi, speed)) for f, qi, vi in zip(F, q, v))
-    assert worst <= QUAD_RTOL, worst
+    assert_below(worst, QUAD_RTOL, worst, or_equal=True)
 
 
 # ---- equilibrium ----------------------------------------------------------------
@@ -261,8 +262,8 @@ def test_equilibrium_closed_form(equilibria):
         Ss = _ocvirk(speed, w)
         e = _eccentricity(Ss)
         phi = np.arctan(np.pi * np.sqrt(1 - e**2) / (4 * e))
-        assert abs(float(eq.eccentricity[i]) - e) <= CLOSED_FORM_RTOL * e
-        assert abs(float(eq.attitude_angle[i]) - phi) <= CLOSED_FORM_RTOL * phi
+        assert_below(abs(float(eq.eccentricity[i]) - e), CLOSED_FORM_RTOL * e, or_equal=True)
+        assert_below(abs(float(eq.attitude_angle[i]) - phi), CLOSED_FORM_RTOL * phi, or_equal=True)
         assert float(eq.min_film_thickness[i]) == pytest.approx(GEOM["c"] * (1 - e), rel=CLOSED_FORM_RTOL)
         assert float(eq.modified_sommerfeld[i]) == pytest.approx(Ss, rel=1e-14)
         assert float(eq.sommerfeld[i]) == pytest.approx(Ss * (GEOM["D"] / GEOM["L"]) ** 2 / np.pi, rel=1e-14)
@@ -289,7 +290,7 @@ def test_coefficients_closed_form(equilibria):
             T = T @ np.diag([-1.0, 1.0])
         Kr, Cr = T @ Kr @ T.T, T @ Cr @ T.T
         worst = max(worst, _rel(K[i], Kr), _rel(C[i], Cr))
-    assert worst <= COEFF_RTOL, worst
+    assert_below(worst, COEFF_RTOL, worst, or_equal=True)
 
 
 def test_coefficients_match_ross(equilibria):
@@ -304,7 +305,7 @@ def test_coefficients_match_ross(equilibria):
         worst = max(worst, _rel(K[i], ref.K(speed)[:2, :2]), _rel(C[i], ref.C(speed)[:2, :2]),
                     _rel(eq.eccentricity[i], ref.eccentricity[i]), _rel(eq.sommerfeld[i], ref.sommerfeld[i]),
                     _rel(eq.modified_sommerfeld[i], ref.modified_sommerfeld[i]))
-    assert worst <= ROSS_RTOL, worst
+    assert_below(worst, ROSS_RTOL, worst, or_equal=True)
 
 
 def test_coefficients_match_central_differences(equilibria):
@@ -320,8 +321,8 @@ def test_coefficients_match_central_differences(equilibria):
         z = jnp.zeros(2)
         dq = (np.asarray(f(q0 + hq * d, z, speed)) - np.asarray(f(q0 - hq * d, z, speed))) / (2 * hq)
         dv = (np.asarray(f(q0, hv * d, speed)) - np.asarray(f(q0, -hv * d, speed))) / (2 * hv)
-        assert np.max(np.abs(-dq - K[i][:, k])) <= FD_RTOL * np.max(np.abs(K[i]))
-        assert np.max(np.abs(-dv - C[i][:, k])) <= FD_RTOL * np.max(np.abs(C[i]))
+        assert_below(np.max(np.abs(-dq - K[i][:, k])), FD_RTOL * np.max(np.abs(K[i])), or_equal=True)
+        assert_below(np.max(np.abs(-dv - C[i][:, k])), FD_RTOL * np.max(np.abs(C[i])), or_equal=True)
 
 
 def _design(p):
@@ -342,7 +343,7 @@ def test_gradients_match_central_differences():
     fd = ((f[:4] - f[4:8]) / (2 * h[:, None])).T  # (output, parameter)
     scale = np.abs(f[8])[:, None] / np.abs(p)[None, :]  # each output's own scale per parameter
     err = np.abs(jac - fd) / np.maximum(np.abs(fd), 1e-3 * scale)
-    assert err.max() <= GRAD_RTOL, (err.max(), jac, fd)
+    assert_below(err.max(), GRAD_RTOL, (err.max(), jac, fd), or_equal=True)
 
 
 def test_unloaded_bearing_linearises_about_the_centre():
@@ -460,16 +461,16 @@ def test_rigid_rotor_threshold_closed_form():
     (speed, res), grad = jax.value_and_grad(_threshold, has_aux=True)(jnp.asarray(p))
     ref = _reference_threshold()
     ratio_ref = abs(_reference_growth(ref).imag) / ref
-    assert abs(float(speed) - ref) <= THRESHOLD_RTOL * ref
+    assert_below(abs(float(speed) - ref), THRESHOLD_RTOL * ref, or_equal=True)
     ratio = float(res.whirl_frequency) / float(res.speed)
     assert abs(ratio - ratio_ref) <= THRESHOLD_RTOL * ratio_ref and int(res.whirl) == 1
-    assert abs(ratio - 0.5) <= HALF_WHIRL_ATOL  # oil whirl at light load: half the spin
+    assert_below(abs(ratio - 0.5), HALF_WHIRL_ATOL, or_equal=True)  # oil whirl at light load: half the spin
     assert _eccentricity(_ocvirk(ref, W_RIGID, **RIGID)) < 0.1  # it is light load
     # d(threshold)/d(c, L, mu) vs central differences of the numpy reference (relative step 1e-5).
     for k, name in enumerate(("c", "L", "mu")):
         h = 1e-5 * p[k]
         fd = (_reference_threshold(**{name: p[k] + h}) - _reference_threshold(**{name: p[k] - h})) / (2 * h)
-        assert abs(float(grad[k]) - fd) <= GRAD_RTOL * abs(fd), (name, float(grad[k]), fd)
+        assert_below(abs(float(grad[k]) - fd), GRAD_RTOL * abs(fd), (name, float(grad[k]), fd), or_equal=True)
 
 
 def test_rigid_rotor_modal():
@@ -478,7 +479,7 @@ def test_rigid_rotor_modal():
     ref = _reference_growth(1000.0)
     got = np.asarray(res.evalues)
     j = np.argmin(np.abs(got - ref))
-    assert abs(got[j] - ref) <= COEFF_RTOL * abs(ref)
+    assert_below(abs(got[j] - ref), COEFF_RTOL * abs(ref), or_equal=True)
     # At rest the loaded bearings have no equilibrium: the analysis raises, never NaN: before its
     # program at a concrete speed (`check_journals_here`), and inside it where the speed is traced
     # (the check inside the program, which a user's own jax.jit keeps).
@@ -498,7 +499,7 @@ def test_floquet_onset_equals_linear_threshold():
     res = rj.onset_speed(_rigid_rotor(), [rj.Unbalance(0, 1e-8)], (1100.0, 1300.0),
                          settings=rj.ShootingSettings(steps_per_period=16, tol=1e-8))
     ref = _reference_threshold()
-    assert abs(float(res.speed) - ref) <= THRESHOLD_RTOL * ref, (float(res.speed), ref)
+    assert_below(abs(float(res.speed) - ref), THRESHOLD_RTOL * ref, (float(res.speed), ref), or_equal=True)
 
 
 def test_harmonic_balance_branch_loses_stability_at_the_linear_threshold():
@@ -521,14 +522,14 @@ def test_harmonic_balance_branch_loses_stability_at_the_linear_threshold():
     speeds, stable = np.asarray(branch.speed)[:n], np.asarray(branch.stable)[:n]
     assert speeds[0] == lo
     q_eq = np.tile(RIGID["c"] * _ocvirk_position(lo, W_RIGID), 2)  # nodes 0, 1: (x, y)
-    assert _rel(np.asarray(branch.x)[0, :4], q_eq) <= 1e-6  # x = [Q2_0 | Re Q2_1, Im Q2_1 | ...]
+    assert_below(_rel(np.asarray(branch.x)[0, :4], q_eq), 1e-6, or_equal=True)  # x = [Q2_0 | Re Q2_1, Im Q2_1 | ...]
     mu_ref = _newmark_multiplier(lo, steps)
     mu = float(np.max(np.abs(np.asarray(branch.multipliers)[0])))
-    assert abs(mu - mu_ref) <= 1e-6 * mu_ref, (mu, mu_ref)
+    assert_below(abs(mu - mu_ref), 1e-6 * mu_ref, (mu, mu_ref), or_equal=True)
     ns = [b for b in branch.bifurcations if b.kind == "neimark_sacker"]
     assert len(ns) == 1 and bool(ns[0].converged)
     ref = _reference_threshold()
-    assert abs(float(ns[0].speed) - ref) <= THRESHOLD_RTOL * ref, (float(ns[0].speed), ref)
+    assert_below(abs(float(ns[0].speed) - ref), THRESHOLD_RTOL * ref, (float(ns[0].speed), ref), or_equal=True)
     np.testing.assert_array_equal(stable, speeds < float(ns[0].speed))
 
 
@@ -546,10 +547,10 @@ def test_periodic_response_floquet_and_harmonic_balance_at_the_whirl_eigenvalue(
     per = rj.periodic_response(rotor, speed, unbalance, settings=rj.ShootingSettings(steps_per_period=steps, tol=1e-8))
     assert bool(per.success)
     mu = float(rj.floquet(per, rotor).modulus)
-    assert abs(mu - mu_ref) <= 1e-6 * mu_ref, (mu, mu_ref)
+    assert_below(abs(mu - mu_ref), 1e-6 * mu_ref, (mu, mu_ref), or_equal=True)
     hb = rj.harmonic_balance(rotor, speed, unbalance, harmonics=2, steps_per_period=steps)
     mu_hb = float(np.max(np.abs(np.asarray(hb.multipliers))))
-    assert abs(mu_hb - mu_ref) <= 1e-6 * mu_ref, (mu_hb, mu_ref)
+    assert_below(abs(mu_hb - mu_ref), 1e-6 * mu_ref, (mu_hb, mu_ref), or_equal=True)
 
 
 def test_shooting_branch_and_bifurcation_speed_at_the_linear_threshold():
@@ -569,12 +570,12 @@ def test_shooting_branch_and_bifurcation_speed_at_the_linear_threshold():
     ns = [b for b in branch.bifurcations if b.kind == "neimark_sacker"]
     assert len(ns) == 1 and bool(ns[0].converged), [b.kind for b in branch.bifurcations]
     ref = _reference_threshold()
-    assert abs(float(ns[0].speed) - ref) <= THRESHOLD_RTOL * ref, (float(ns[0].speed), ref)
+    assert_below(abs(float(ns[0].speed) - ref), THRESHOLD_RTOL * ref, (float(ns[0].speed), ref), or_equal=True)
     c = 1.02 * RIGID["c"]
     moved = float(rj.bifurcation_speed(rj.ShootingProblem(_rigid_rotor(c=c), unbalance, settings), ns[0]))
     ref_c = _reference_threshold(c=c)
     assert abs(ref_c / ref - 1) > 100 * THRESHOLD_RTOL  # the point has moved: a relocation, not the record
-    assert abs(moved - ref_c) <= THRESHOLD_RTOL * ref_c, (moved, ref_c)
+    assert_below(abs(moved - ref_c), THRESHOLD_RTOL * ref_c, (moved, ref_c), or_equal=True)
 
 
 @pytest.fixture(scope="module")
@@ -601,10 +602,10 @@ def test_pdim_matches_monolithic(runs):
     assert bool(pdim.success) and bool(mono.success)
     ecc = np.hypot(*np.asarray(pdim.q[:, translation_dofs(0)]).T) / RIGID["c"]
     assert ecc.max() - ecc.min() > 0.05  # the unbalance moves the journal well off its equilibrium
-    assert _rel(pdim.q, mono.q) <= PDIM_VS_MONOLITHIC_RTOL
-    assert _rel(pdim.qdot, mono.qdot) <= PDIM_VS_MONOLITHIC_RTOL
+    assert_below(_rel(pdim.q, mono.q), PDIM_VS_MONOLITHIC_RTOL, or_equal=True)
+    assert_below(_rel(pdim.qdot, mono.qdot), PDIM_VS_MONOLITHIC_RTOL, or_equal=True)
     # With no unbalance the rotor rests at the equilibrium that `matrices` linearises about.
-    assert np.max(np.abs(np.asarray(rest.q) - q0)) <= 1e-10 * RIGID["c"]
+    assert_below(np.max(np.abs(np.asarray(rest.q) - q0)), 1e-10 * RIGID["c"], or_equal=True)
 
 
 # ---- the Hopf bifurcation at the threshold ----------------------------------------
@@ -698,9 +699,9 @@ def test_hopf_character_and_cycle_match_an_independent_normal_form():
         m = _journal_mass(disk)
         w, speed = m * 9.81, float(h.speed)
         ref_speed = _reference_threshold(W=w, m=m)
-        assert abs(speed - ref_speed) <= THRESHOLD_RTOL * ref_speed
+        assert_below(abs(speed - ref_speed), THRESHOLD_RTOL * ref_speed, or_equal=True)
         lam = _reference_growth(ref_speed, W=w, m=m)
-        assert abs(float(h.whirl_ratio) - abs(lam.imag) / ref_speed) <= THRESHOLD_RTOL
+        assert_below(abs(float(h.whirl_ratio) - abs(lam.imag) / ref_speed), THRESHOLD_RTOL, or_equal=True)
         assert _eccentricity(_ocvirk(ref_speed, w, **RIGID)) == pytest.approx(e_expected, abs=0.005)
         radius, l1, crossing = _reference_radius(ref_speed, m, w)
         assert float(h.crossing) == pytest.approx(crossing, rel=CROSSING_RTOL)
@@ -845,7 +846,8 @@ def test_from_ross_geometric_plain_journal():
         return F, J(q0, speeds)
 
     F, K_C = film(q, v, speed, q[first])
-    assert float(np.max(np.linalg.norm(F - F_ross, axis=1) / np.linalg.norm(F_ross, axis=1))) <= PLAIN_FILM_RTOL
+    assert_below(float(np.max(np.linalg.norm(F - F_ross, axis=1) / np.linalg.norm(F_ross, axis=1))),
+                 PLAIN_FILM_RTOL, or_equal=True)
     # ROSS's film carries the load at its equilibrium (its Nelder-Mead leaves 0.3 %): the load's sign
     np.testing.assert_allclose(-F_ross[first], [np.asarray(jb.load)] * 2, rtol=0,
                                atol=5e-3 * float(jnp.linalg.norm(jb.load)))
@@ -854,7 +856,7 @@ def test_from_ross_geometric_plain_journal():
             [[d["F"] for d in pair] for pair in PLAIN_JOURNAL["isothermal"]["differences"]]), 2))):
         fd = -(differences[:, 0] - differences[:, 1]).T / (2 * h * np.array([1, 1, s, s]))  # ROSS's K | C
         for block in (slice(0, 2), slice(2, 4)):
-            assert _rel(K_C[i][:, block], fd[:, block]) <= PLAIN_COEFF_RTOL
+            assert_below(_rel(K_C[i][:, block], fd[:, block]), PLAIN_COEFF_RTOL, or_equal=True)
         ross = np.array([[table[k][i] for k in row] for row in (("kxx", "kxy", "cxx", "cxy"),
                                                                  ("kyx", "kyy", "cyx", "cyy"))])
         np.testing.assert_allclose(ross / fd, [[1, 1, 1, 1], [2**-0.5, 2**-0.5, 1, 1]], rtol=ROSS_TABLE_RTOL)

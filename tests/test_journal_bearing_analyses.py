@@ -19,6 +19,7 @@ import pytest
 
 import rotorjax as rj
 import jax.numpy as jnp
+from margins import assert_below
 
 STEEL = rj.Material(rho=7810.0, E=211e9, G_s=81.2e9)
 SPEED = 400.0
@@ -68,7 +69,7 @@ def test_critical_speed_is_where_a_forward_mode_meets_the_speed(rotor):
     assert not bool(crit.converged[0]) and bool(crit.converged[2])
     wc = float(crit.speed[2])
     m = rj.modal(rotor, wc, num_modes=8)
-    assert np.min(np.abs(np.asarray(m.wd) - wc)) / wc < 1e-7
+    assert_below(np.min(np.abs(np.asarray(m.wd) - wc)) / wc, 1e-7)
     assert 0.4 < float(rj.modal(rotor, 700.0, num_modes=4).wd[0]) / 700.0 < 0.6
 
 
@@ -155,7 +156,7 @@ def test_calibrate_recovers_the_clearance():
     target = float(rj.modal(build({"c": jnp.asarray(70e-6)}, None), SPEED, num_modes=4).wn[0])
     cal = rj.calibrate(build, {"c": 90e-6}, [rj.Target(rj.NaturalFrequency(0, speed=SPEED), target, sigma=0.1,
                                                        condition=1.0)], bounds={"c": (30e-6, 150e-6)})
-    assert cal.params["c"] == pytest.approx(70e-6, rel=1e-8)
+    np.testing.assert_allclose(cal.params["c"], 70e-6, rtol=1e-8)
 
 
 def test_tabulated_coefficients_give_the_same_modes(rotor):

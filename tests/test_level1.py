@@ -19,6 +19,7 @@ from bad_input import raises_naming as _bad
 
 import rotorjax as rj
 from rotorjax import RESULTS
+from margins import assert_below
 
 rs = pytest.importorskip("ross")
 
@@ -72,7 +73,7 @@ def test_sweep_and_q0_match_ross(tmp_path):
     for case, damping in (("undamped", 0.0), ("damped", REF["damping"])):
         res = _level1(_rotor(damping))
         np.testing.assert_array_equal(np.asarray(res.cross_coupling), REF[case]["stiffness"])
-        assert _relative(res.log_dec, REF[case]["log_dec"]) <= ROSS_RTOL, case
+        assert_below(_relative(res.log_dec, REF[case]["log_dec"]), ROSS_RTOL, case, or_equal=True)
         np.testing.assert_allclose(float(res.qa), _wachel(**STAGE), rtol=HAND_RTOL)
     assert res.result == RESULTS.successful
     np.testing.assert_allclose(float(res.q0), REF["damped"]["q0"], rtol=ROSS_RTOL)

@@ -29,6 +29,7 @@ import numpy as np
 import pytest
 
 import rotorjax as rj
+from margins import assert_below
 
 # ---- tolerances (each named once) ------------------------------------------
 # Printed values: half a unit of the last printed digit (<= 6e-6 relative for
@@ -43,7 +44,7 @@ def _assert_printed(actual, printed, scale=1.0):
     assert len(actual) == len(printed)
     for a, p in zip(np.asarray(actual) / scale, printed):
         tol = PRINTED_HALF_UNIT * 10.0 ** -(len(p.split(".")[1]) if "." in p else 0)
-        assert abs(a - float(p)) <= tol, f"{a!r} vs printed {p}"
+        assert_below(abs(a - float(p)), tol, f"{a!r} vs printed {p}", or_equal=True)
 
 
 def friswell_rotor(steel, kyy):

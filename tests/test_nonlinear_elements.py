@@ -37,6 +37,7 @@ from rotorjax._elements.unbalance import Unbalance
 from rotorjax._integrate.monolithic import MonolithicNewmark
 from rotorjax._integrate.time_response import time_response
 from rotorjax._infra.results import RESULTS
+from margins import assert_below
 
 # ---- tolerances (each named once) ------------------------------------------
 # PDIM vs monolithic: the same equations to Newton rtol 1e-12; what remains is
@@ -127,8 +128,8 @@ def test_pdim_matches_monolithic_every_law(runs):
     assert _radius(pdim, 2).max() - C_RUB > 0.02 * C_RUB  # rub: real contact, > 600 smoothing widths
     assert 2e15 * _radius(pdim, 1).max() ** 2 > 0.5e6  # cubic term > 25 % of the bearing stiffness
     assert _radius(pdim, 3).max() > 2e-5  # NodalForce: past its tanh knee a
-    assert _rel(pdim.q, mono.q) <= PDIM_VS_MONOLITHIC_RTOL
-    assert _rel(pdim.qdot, mono.qdot) <= PDIM_VS_MONOLITHIC_RTOL
+    assert_below(_rel(pdim.q, mono.q), PDIM_VS_MONOLITHIC_RTOL, or_equal=True)
+    assert_below(_rel(pdim.qdot, mono.qdot), PDIM_VS_MONOLITHIC_RTOL, or_equal=True)
 
 
 def test_contact_state_of_a_touching_run(rotor, runs):
@@ -212,7 +213,7 @@ def test_force_jacobians_match_central_differences(name, el, q, v, hq, hv):
     ref = _fd_jacobians(el, q, v, a, SPEED, hq, hv)
     for g, r, what in zip(got, ref, ("dF/dq", "dF/dq'", "dF/dq''")):
         scale = max(np.max(np.abs(r)), 1e-300)
-        assert np.max(np.abs(g - r)) <= FD_RTOL * scale + 1e-300, f"{name} {what}: {g} vs {r}"
+        assert_below(np.max(np.abs(g - r)), FD_RTOL * scale + 1e-300, f"{name} {what}: {g} vs {r}", or_equal=True)
 
 
 def test_cubic_spring_analytic_jacobian_matches_jacfwd():
@@ -241,8 +242,8 @@ def test_sfd_circular_centred_orbit_closed_form(cavitation, e):
     if cavitation == "2pi":
         Fr, Ft = 0.0, 2 * Ft
     scale = np.hypot(Fr, Ft)
-    assert abs(F @ er - Fr) <= CLOSED_FORM_RTOL * scale
-    assert abs(F @ et - Ft) <= CLOSED_FORM_RTOL * scale
+    assert_below(abs(F @ er - Fr), CLOSED_FORM_RTOL * scale, or_equal=True)
+    assert_below(abs(F @ et - Ft), CLOSED_FORM_RTOL * scale, or_equal=True)
 
 
 @pytest.mark.parametrize("cavitation, factor", [("pi", 0.5), ("2pi", 1.0)])
@@ -286,7 +287,7 @@ def test_sfd_quadrature_matches_scipy_quad(cavitation, e):
         v = rng.normal(size=2) * 0.01
         ref = _quad_force(q, v, cavitation)
         got = np.asarray(force(jnp.asarray(q), jnp.asarray(v)))
-        assert np.max(np.abs(got - ref)) <= SFD_QUAD_RTOL[(e, cavitation)] * np.max(np.abs(ref))
+        assert_below(np.max(np.abs(got - ref)), SFD_QUAD_RTOL[(e, cavitation)] * np.max(np.abs(ref)), or_equal=True)
 
 
 def test_sfd_fault_measure():
@@ -306,7 +307,7 @@ def test_rub_no_force_inside_the_clearance():
     for r in (0.0, 0.5 * C_RUB, 0.97 * C_RUB):  # 0.97 c: delta = -30 smoothing widths
         q = jnp.array([0.6, 0.8]) * r
         F = np.asarray(el.force(q, jnp.array([0.01, -0.02]), jnp.zeros(2), SPEED))
-        assert np.max(np.abs(F)) <= RUB_FAR_ATOL_PER_KC * kc
+        assert_below(np.max(np.abs(F)), RUB_FAR_ATOL_PER_KC * kc, or_equal=True)
         assert not bool(el.in_contact(q))
     # At the centre (|q| = 0) the Jacobians exist (safe norm) and vanish; so do `matrices`.
     jac = el.force_jacobians(jnp.zeros(2), jnp.zeros(2), jnp.zeros(2), SPEED)
@@ -326,13 +327,13 @@ def test_rub_deep_contact_normal_force_and_friction(v_t):
     v = v_t * t + 0.003 * n  # a radial component does not slide
     F = np.asarray(el.force(jnp.asarray(q), jnp.asarray(v), jnp.zeros(2), speed))
     Fn_ref = float(el.k_contact) * delta
-    assert -F @ n == pytest.approx(Fn_ref, rel=RUB_DEEP_RTOL)  # toward the centre, k delta
+    np.testing.assert_allclose(-F @ n, Fn_ref, rtol=RUB_DEEP_RTOL)  # toward the centre, k delta
     assert float(el.penetration(jnp.asarray(q))) == pytest.approx(delta, rel=1e-12)
     assert bool(el.in_contact(jnp.asarray(q)))
     v_rel = v_t + float(el.radius) * speed
     # Friction opposes the sliding velocity; |v_rel| >> v_s, so tanh = sign to round-off.
     assert np.sign(F @ t) == -np.sign(v_rel)
-    assert abs(F @ t) == pytest.approx(float(el.mu) * Fn_ref, rel=RUB_DEEP_RTOL)
+    np.testing.assert_allclose(abs(F @ t), float(el.mu) * Fn_ref, rtol=RUB_DEEP_RTOL)
 
 
 def test_rub_default_smoothing_and_slip_scale():

@@ -24,6 +24,7 @@ import rotorjax as rj
 from rotorjax.cli import main
 from rotorjax.paper import conclusions as cc
 from rotorjax.paper import paper_tables
+from margins import assert_below
 
 pytestmark = pytest.mark.xdist_group("paper_job")  # one worker (loadfile keeps a file together anyway)
 
@@ -73,7 +74,8 @@ def test_conclusion_1_agreement_with_test_data_and_the_effect_of_k(job):
     test = {r["k"]: r for r in paper_tables()["table2"] if r["case"] == "test data"}
     seal = {r["k"]: r for r in data["table2"] if r["case"] == "seal and internal damping"}
     wc1_err = [abs(seal[k]["wc1"] / test[k]["wc1"] - 1) for k in (6.5e7, 1.5e7)]
-    assert max(wc1_err) < 0.02 and c["a"]["holds"]  # w_c1 within 2 % of the measured (1a)
+    assert_below(max(wc1_err), 0.02)  # w_c1 within 2 % of the measured (1a)
+    assert c["a"]["holds"]
     # 1b: w_s above the measured lower bound 3800 at 6.5e7, but 1.5e7's is far above the measured 6910
     assert seal[6.5e7]["ws"] > 3800.0
     assert seal[1.5e7]["ws"] / 6910.0 - 1 > cc.TEST_RTOL and not c["b"]["holds"]
@@ -92,7 +94,8 @@ def test_conclusion_2_the_motion_at_each_support_from_the_spectra(job):
     c = _claims(data, 2)
     sig = cc.SUBSYNC_SIGNIFICANT
     below = [_ratio(data, k, "below", n) for k in (6.5e7, 1.5e7) for n in (4, 7)]
-    assert max(below) < 1e-3 and c["a"]["holds"]  # synchronous below w_s: no subsynchronous peak at all
+    assert_below(max(below), 1e-3)  # synchronous below w_s: no subsynchronous peak at all
+    assert c["a"]["holds"]
     assert min(_ratio(data, 6.5e7, "above", n) for n in (4, 7)) >= sig and c["b"]["holds"]
     assert _ratio(data, 1.5e7, "above", 7) >= sig and c["c"]["holds"]
     row = next(r for r in data["table2"] if r["k"] == 1.5e7 and r["case"] == "seal and internal damping")
@@ -110,7 +113,8 @@ def test_conclusion_3_critical_speeds_and_mode_shapes_against_k(job):
     # 3a: w_c1 is concave in k (a stiffening support): above its chord everywhere inside
     chord = w[0, 0] + (w[-1, 0] - w[0, 0]) * (k - k[0]) / (k[-1] - k[0])
     assert np.all(w[1:-1, 0] > chord[1:-1]) and w[-1, 0] / w[0, 0] - 1 > cc.SIGNIFICANT and c["a"]["holds"]
-    assert abs(w[-1, 1] / w[0, 1] - 1) < cc.SLIGHT and c["b"]["holds"]
+    assert_below(abs(w[-1, 1] / w[0, 1] - 1), cc.SLIGHT)
+    assert c["b"]["holds"]
     for j in (1, 2):
         resid = w[:, j] - np.polyval(np.polyfit(k, w[:, j], 1), k)
         assert 1 - resid @ resid / np.sum((w[:, j] - w[:, j].mean()) ** 2) >= cc.LINEAR_R2

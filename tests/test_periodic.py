@@ -20,6 +20,7 @@ import rotorjax as rj
 from rotorjax._model.assembly import assemble
 from rotorjax._periodic.shooting import period_map
 from rotorjax._infra.results import RESULTS, is_successful
+from margins import assert_below
 
 # Eigenvalues of the same one-period map computed two ways agree to round-off
 # accumulated over 64 steps of an 8x8 ... 28-DOF system (cond ~1e4): 1e-8.
@@ -107,7 +108,7 @@ def test_multipliers_approach_exp_lambda_T():
         mu = np.asarray(orbit.multipliers)
         target = np.exp(lam * T)
         errors.append(max(np.min(np.abs(mu - t)) / np.abs(t) for t in target))
-    assert errors[1] < CONTINUUM_RTOL
+    assert_below(errors[1], CONTINUUM_RTOL)
     assert errors[1] < errors[0] / 10  # second order: 4x the steps, ~16x smaller
 
 
@@ -146,7 +147,7 @@ def test_onset_equals_linear_threshold(onset_fn):
     # Newmark's relative frequency error is (w dt)^2/12 = 0.0078 at 16 steps per
     # period (w dt = 582 * 2 pi / 748 / 16 = 0.31): allow 1e-2.
     np.testing.assert_allclose(float(res.whirl_frequency), float(lin.whirl_frequency), rtol=1e-2)
-    assert abs(abs(complex(res.critical_multiplier)) - 1) < 1e-9
+    assert_below(abs(abs(complex(res.critical_multiplier)) - 1), 1e-9)
 
 
 def test_onset_gradient_matches_finite_differences(onset_fn):

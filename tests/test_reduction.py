@@ -21,6 +21,7 @@ import rotorjax as rj
 from rotorjax._infra.results import RESULTS
 
 from random_rotors import random_rotor as _rotor
+from margins import assert_below
 
 # ---- tolerances (each named once) ------------------------------------------
 # The contract: retained modes within 1e-6 (relative) in wn and log dec, the
@@ -44,10 +45,10 @@ def _assert_modes_agree(red, full):
     valid = np.asarray(full.valid)
     np.testing.assert_allclose(np.asarray(red.wn)[valid], np.asarray(full.wn)[valid], rtol=REDUCED_RTOL)
     ld, ld_full = np.asarray(red.log_dec)[valid], np.asarray(full.log_dec)[valid]
-    assert np.all(np.abs(ld - ld_full) <= REDUCED_RTOL * np.maximum(np.abs(ld_full), LOG_DEC_FLOOR))
+    assert_below(np.abs(ld - ld_full), REDUCED_RTOL * np.maximum(np.abs(ld_full), LOG_DEC_FLOOR), or_equal=True)
     actual = np.abs(np.asarray(red.evalues) - np.asarray(full.evalues)) / np.abs(np.asarray(full.evalues))
     # the reported error is an estimate of the actual one (never far below it)
-    assert np.all(actual[valid] <= ESTIMATE_FACTOR * np.asarray(red.error)[valid] + 1e-12)
+    assert_below(actual[valid], ESTIMATE_FACTOR * np.asarray(red.error)[valid] + 1e-12, or_equal=True)
 
 
 @pytest.mark.parametrize("seed, kw", [(0, {}), (1, dict(eta_v=2e-4, eta_h=1.5e-4)),
@@ -60,7 +61,7 @@ def test_modal_and_campbell_agree_with_full(seed, kw):
     assert bool(red.result == RESULTS.successful)
     np.testing.assert_allclose(np.asarray(red.wn), np.asarray(full.wn), rtol=REDUCED_RTOL)
     floor = np.maximum(np.abs(np.asarray(full.log_dec)), LOG_DEC_FLOOR)
-    assert np.all(np.abs(np.asarray(red.log_dec) - np.asarray(full.log_dec)) <= REDUCED_RTOL * floor)
+    assert_below(np.abs(np.asarray(red.log_dec) - np.asarray(full.log_dec)), REDUCED_RTOL * floor, or_equal=True)
     np.testing.assert_array_equal(np.asarray(red.whirl), np.asarray(full.whirl))
     _assert_modes_agree(rj.modal(rotor, 800.0, num_modes=6, reduction=SMALL),
                         rj.modal(rotor, 800.0, num_modes=6, reduction=None))
@@ -82,8 +83,8 @@ def test_unbalance_response_agrees_with_full():
     assert bool(red.result == RESULTS.successful)
     peak = np.max(np.abs(np.asarray(full.response)))
     err = np.max(np.abs(np.asarray(red.response) - np.asarray(full.response)), axis=1) / peak
-    assert np.all(err <= REDUCED_RTOL)
-    assert np.all(err <= ESTIMATE_FACTOR * np.asarray(red.error) + 1e-12)
+    assert_below(err, REDUCED_RTOL, or_equal=True)
+    assert_below(err, ESTIMATE_FACTOR * np.asarray(red.error) + 1e-12, or_equal=True)
 
 
 def test_mode_outside_the_basis_is_reported():
@@ -154,4 +155,5 @@ def test_compressor_example_agrees_with_full():
     red = rj.unbalance_response(rotor, speeds, node=29, magnitude=1e-4)
     assert bool(red.result == RESULTS.successful)
     peak = np.max(np.abs(np.asarray(full.response)))
-    assert np.max(np.abs(np.asarray(red.response) - np.asarray(full.response))) <= REDUCED_RTOL * peak
+    assert_below(np.max(np.abs(np.asarray(red.response) - np.asarray(full.response))), REDUCED_RTOL * peak,
+                 or_equal=True)

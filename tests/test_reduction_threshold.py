@@ -21,6 +21,7 @@ import rotorjax as rj
 from rotorjax._infra.results import RESULTS
 
 from random_rotors import random_rotor
+from margins import assert_below
 
 # ---- tolerances (each named once) ------------------------------------------
 # The contract: the reduced analyses within 1e-6 (relative) of the full model.
@@ -67,9 +68,9 @@ def test_threshold_agrees_with_full():
         red = rj.stability_threshold(rotor, SPEED_RANGE, num_modes=NUM_MODES, method=method, reduction=SMALL)
         assert bool(red.result == RESULTS.successful), red.message()
         actual = abs(float(red.speed) - float(full.speed)) / float(full.speed)
-        assert actual <= REDUCED_RTOL
+        assert_below(actual, REDUCED_RTOL, or_equal=True)
         # the reported estimate bounds the actual error (within the full model's round-off)
-        assert actual <= max(ESTIMATE_FACTOR * float(red.speed_error), FULL_ROUNDOFF)
+        assert_below(actual, max(ESTIMATE_FACTOR * float(red.speed_error), FULL_ROUNDOFF), or_equal=True)
         assert 0.0 < float(red.error) <= SMALL.rtol and float(red.speed_error) <= SMALL.rtol
         np.testing.assert_allclose(float(red.whirl_frequency), float(full.whirl_frequency), rtol=REDUCED_RTOL)
         assert int(red.whirl) == int(full.whirl)
@@ -98,9 +99,9 @@ def test_critical_speeds_agree_and_a_mode_outside_the_basis_is_reported():
     actual = np.abs(np.asarray(red.speed) - np.asarray(full.speed)) / np.asarray(full.speed)
     held = np.asarray(red.speed_error) <= TOO_SMALL.rtol
     np.testing.assert_array_equal(held, [True, True, False])
-    assert np.all(actual[held] <= REDUCED_RTOL)
+    assert_below(actual[held], REDUCED_RTOL, or_equal=True)
     # the estimates track the actual errors, the one outside the basis included
-    assert np.all(actual <= ESTIMATE_FACTOR * np.asarray(red.speed_error) + FULL_ROUNDOFF)
+    assert_below(actual, ESTIMATE_FACTOR * np.asarray(red.speed_error) + FULL_ROUNDOFF, or_equal=True)
     assert actual[2] > TOO_SMALL.rtol
 
 
@@ -117,7 +118,7 @@ def test_compressor_threshold_agrees_with_full():
         rotor = rj.from_ross(ross.compressor_example(), extrapolation="hold")
     red = rj.stability_threshold(rotor, (100.0, 3000.0))
     assert bool(red.success), red.message()
-    assert float(red.speed_error) <= rj.ModalReduction().rtol
+    assert_below(float(red.speed_error), rj.ModalReduction().rtol, or_equal=True)
     w = float(red.speed)
     speeds = np.array([100.0, 600.0, 1100.0, 1600.0, 1900.0, w * (1 - REDUCED_RTOL), w * (1 + REDUCED_RTOL)])
     full = rj.campbell(rotor, speeds, num_modes=16, reduction=None)

@@ -28,6 +28,7 @@ import pytest
 rs = pytest.importorskip("ross")
 
 import rotorjax as rj  # noqa: E402
+from margins import assert_below  # noqa: E402
 
 # ---- tolerances (each named once) ------------------------------------------
 # Element/global matrices: the same closed-form entries in two float64 codes,
@@ -215,4 +216,4 @@ def test_unbalance_response(ross_cases, rj_cases, unbalance_response_fn, case):
     # Amplitudes (the brief) and, since both use f = Re(F e^{i w t}) with a
     # forward force m e w^2 e^{i phase} (1, -i), the complex values themselves.
     np.testing.assert_allclose(np.abs(ours), np.abs(theirs), rtol=0, atol=UNBALANCE_RTOL * scale.max())
-    assert np.all(np.abs(ours - theirs) <= UNBALANCE_RTOL * scale)
+    assert_below(np.abs(ours - theirs), UNBALANCE_RTOL * scale, or_equal=True)

@@ -25,6 +25,7 @@ from rotorjax._elements.black_childs import (
     black_childs_from_reynolds,
 )
 from rotorjax._elements.seal import E_CLIP, BlackChildsSeal, MuszynskaSeal
+from margins import assert_below
 
 # ---- tolerances (each named once) ------------------------------------------
 # Table values are compared to half a unit of their last printed digit (the
@@ -81,7 +82,7 @@ def test_childs_table_4_5(row):
     d = black_childs_from_reynolds(RE_A, L, R, C, NU, float(omega), Z, float(n0), M0)
     for name, printed in zip(TABLE_FIELDS, values):
         got = float(getattr(d, name))
-        assert abs(got - float(printed)) <= _half_unit(printed), (name, got, printed)
+        assert_below(abs(got - float(printed)), _half_unit(printed), (name, got, printed), or_equal=True)
 
 
 def _numpy_childs(L, R, c, dP, rho, nu, omega, z, n0, m0):
@@ -242,7 +243,7 @@ def test_force_matches_linearisation_to_first_order():
         lin = -(K @ (s * q) + Cm @ (s * v) + M @ (s * a))
         err.append(float(jnp.linalg.norm(f - lin)))
     slope = np.polyfit(np.log(eps), np.log(err), 1)[0]
-    assert abs(slope - 2.0) < SLOPE_MARGIN, (slope, err)
+    assert_below(abs(slope - 2.0), SLOPE_MARGIN, (slope, err))
 
 
 @pytest.mark.parametrize("e", [0.0, 0.3, 0.9, 1.2])
@@ -311,8 +312,8 @@ def test_jeffcott_threshold(D_r, expected):
         lo, hi = (mid, hi) if _max_real_eig(seal, mid, M, K_r, D_r) < 0 else (lo, mid)
     rho = D / (D + D_r)
     closed = np.sqrt((K_r + K) / (M * rho**2 + mf * (1 - rho) ** 2)) / tau
-    assert abs(lo - expected) < THRESHOLD_ATOL
-    assert abs(closed - expected) < THRESHOLD_ATOL
+    assert_below(abs(lo - expected), THRESHOLD_ATOL)
+    assert_below(abs(closed - expected), THRESHOLD_ATOL)
 
 
 def test_assembly_adds_linearised_seal():

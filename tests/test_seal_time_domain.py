@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import rotorjax as rj
+from margins import assert_below
 
 # REFERENCE.md §3.2 example: M = 50 kg, K_r = 2e7 N/m, D_r = 300 N s/m,
 # K = 1e7 N/m, D = 2000 N s/m, m_f = 0.8 kg, tau = 0.45 -> 1979.1686 rad/s.
@@ -75,4 +76,4 @@ def test_time_response_steady_state_equals_unbalance_response():
     t = np.asarray(resp.t)
     ref = np.real(Q[None, :] * np.exp(1j * speed * t)[:, None])
     err = np.max(np.abs(np.asarray(resp.q) - ref)) / np.max(np.abs(ref))
-    assert err <= STEADY_RTOL
+    assert_below(err, STEADY_RTOL, or_equal=True)

@@ -16,6 +16,7 @@ import rotorjax as rj
 import jax
 import jax.numpy as jnp
 from rotorjax._elements.journal_bearing import ocvirk_eccentricity
+from margins import assert_below
 
 G = 9.80665  # standard gravity, rj.static's default
 RHO, E = 7810.0, 211e9
@@ -47,7 +48,7 @@ def test_simply_supported_beam_sags_as_the_closed_form():
     sag = 5 * W_LINE * SPAN**4 / (384 * EI) + P * SPAN**3 / (48 * EI) + (W_LINE * SPAN + P) / (2 * k)
     x, y = res.node(N_EL // 2)[:2]
     assert float(y) == pytest.approx(-sag, rel=1e-9)
-    assert abs(float(x)) < 1e-12 * sag
+    assert_below(abs(float(x)), 1e-12 * sag)
     # the supports carry the weight, half each, as loads along -y (what a bearing's `load` means)
     np.testing.assert_allclose(np.asarray(res.support_loads), [[0, -(W_LINE * SPAN + P) / 2]] * 2,
                                rtol=1e-10, atol=1e-9)
@@ -70,7 +71,7 @@ def test_hysteretic_damping_turns_the_sag_in_the_spin_direction():
     assert float(jnp.arctan2(x, -y)) == pytest.approx(np.arctan(eta), rel=1e-6)
     x0, y0 = rj.static(rotor, 0.0).node(N_EL // 2)[:2]
     assert float(-y0) == pytest.approx(sag / np.cos(np.arctan(eta)), rel=1e-6)  # cos(g) K only
-    assert abs(float(x0)) < 1e-9 * sag
+    assert_below(abs(float(x0)), 1e-9 * sag)
 
 
 def test_three_supports_share_the_load_as_the_three_moment_equation():
@@ -169,7 +170,7 @@ def test_journal_eccentricity_gradient_matches_central_differences():
     g = float(jax.grad(e_mid)(C0))
     h = 1e-3 * C0
     fd = (float(e_mid(C0 + h)) - float(e_mid(C0 - h))) / (2 * h)
-    assert g == pytest.approx(fd, rel=1e-6)
+    np.testing.assert_allclose(g, fd, rtol=1e-6)
 
 
 def test_failures_are_reported():
