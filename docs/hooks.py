@@ -89,8 +89,11 @@ def _figures():
     # the test modules it names (test_x, and helpers such as random_rotors)
     tests = sorted({TESTS / f"{m}.py" for m in re.findall(r"\b(\w+)\b", script.read_text())
                     if (TESTS / f"{m}.py").is_file()})
+    # the validation page's table rows too (which rows each M figure draws), not its prose
+    page = (ROOT / "docs" / VALIDATION_PAGE).read_text().splitlines()
+    rows = "\n".join(line for line in page if line.startswith("|"))
     key = _fingerprint(ROOT / "rotorjax", script, ROOT / "docs" / "snippets", ROOT / "docs" / "data",
-                       ROOT / "docs" / VALIDATION_PAGE, TESTS / "data", *tests)  # the page: its rows' M figures
+                       TESTS / "data", *tests) + hashlib.sha256(rows.encode()).hexdigest()
     if _fresh(key_file, key):
         log.info(f"figures: up to date ({out.relative_to(ROOT)})")
         return

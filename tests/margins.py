@@ -8,7 +8,8 @@ against a bound is recorded as the fraction of the bound it used:
   matching non-finite elements are left out, as the assertion leaves them out);
 - ``assert_below(value, bound)`` (below; the tests' form of ``assert err < bound``, for a difference
   against its bound, and only for that): ``max(value) / bound`` when ``value >= 0`` and the bound is
-  one positive number. A plain ``assert err < bound`` is not read: pytest's
+  one positive number; ``assert_above(value, bound)``, a lower bound (a growth ratio): ``bound / min(value)``.
+  A plain ``assert err < bound`` is not read: pytest's
   ``pytest_assertion_pass`` hook could read it, but it formats every passing assertion's values and
   doubled the time of the tests tried (tests/test_fuzz.py and two more: 20 -> 38 s).
 
@@ -85,6 +86,19 @@ def assert_below(value, bound, msg=None, *, or_equal=False):
     try:
         if b.size == 1 and float(b) > 0 and v.size and np.all(v >= 0):
             _note(float(np.max(v)) / float(b), f"assert_below(..., {float(b):g})")
+    except Exception:  # noqa: BLE001  (recording never fails a test)
+        pass
+
+
+def assert_above(value, bound, msg=None):
+    """``assert value > bound``, element by element: a lower bound (a growth ratio, an order), recorded
+    as ``bound / min(value)`` when both are positive and the bound is one number (1: at the bound)."""
+    v, b = np.asarray(value, dtype=float), np.asarray(bound, dtype=float)
+    if not np.all(v > b):
+        raise AssertionError(f"{np.min(v):.6g} is not > {np.max(b):.6g}" + (f": {msg}" if msg is not None else ""))
+    try:
+        if b.size == 1 and float(b) > 0 and v.size and np.all(v > 0):
+            _note(float(b) / float(np.min(v)), f"assert_above(..., {float(b):g})")
     except Exception:  # noqa: BLE001  (recording never fails a test)
         pass
 

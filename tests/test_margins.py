@@ -39,6 +39,15 @@ def test_assert_below_checks_and_records_the_share_of_its_bound():
     assert margins._records[key]["checks"] == before + 4  # a failed check records nothing
 
 
+def test_assert_above_checks_a_lower_bound_and_records_its_share():
+    key = margins._current
+    margins.assert_above(np.array([3.0, 6.0]), 1.5)
+    assert margins._records[key] == {"fraction": 0.5, "check": "assert_above(..., 1.5)", "checks": 1}
+    with pytest.raises(AssertionError, match=r"1\.2 is not > 1\.5: growth"):
+        margins.assert_above(1.2, 1.5, "growth")
+    assert margins._records[key]["checks"] == 1
+
+
 def test_allclose_fraction_is_the_largest_share_of_the_tolerance():
     actual, desired = np.array([1.0, 2.0 + 1e-6, np.inf, 5.0]), np.array([1.0, 2.0, np.inf, 5.0 + 2e-9])
     rtol, atol = 1e-6, 1e-9

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import rotorjax as rj
-from margins import assert_below
+from margins import assert_above, assert_below
 
 # REFERENCE.md §3.2 example: M = 50 kg, K_r = 2e7 N/m, D_r = 300 N s/m,
 # K = 1e7 N/m, D = 2000 N s/m, m_f = 0.8 kg, tau = 0.45 -> 1979.1686 rad/s.
@@ -60,7 +60,10 @@ def envelope_growth(speed, revolutions=400, steps=64):
 def test_threshold_from_long_time_response(factor, grows):
     growth = envelope_growth(factor * W_TH)
     # Growth rates at 0.97 and 1.05 w_th are about -1.3 and +1.1 1/s over ~1.2 s.
-    assert (growth > 1.5) if grows else (growth < 0.5)
+    if grows:
+        assert_above(growth, 1.5)
+    else:
+        assert_below(growth, 0.5)
 
 
 def test_time_response_steady_state_equals_unbalance_response():
