@@ -9,7 +9,9 @@ compilation cache, 4-5 min cold):
   reference data of the tests it stands for (the tests' own modules are imported for their models and
   tables, so a figure cannot drift from its test), with ``measured.json``: the errors each figure
   shows, which the page quotes (``{{ measured.NAME }}``, filled in by docs/hooks.py). Panels are
-  lettered (a), (b), ... as the page's "figure" column names them.
+  lettered (a), (b), ... as the page's "figure" column names them;
+- ``validation_margins_K.png``: Figures M1-M6, each row's largest recorded share of its bound, from the
+  suite's own record (docs/data/validation_margins.json, written by tests/margins.py).
 
 The ROSS references are stored files (tests/data/*.json, docs/data/ross_campbell.json,
 docs/data/ross_cylindrical.json): the build does not need ROSS. Every figure is computed with the
@@ -875,7 +877,7 @@ def margins(out):
     record = json.loads(MARGINS.read_text())
     tests = record["tests"]
     MEASURED["margins_written"] = record["written"]
-    drawn = {}  # k -> [(label, fraction, checks)]
+    drawn = {}  # k -> [(label, fraction, checks, section, module)]
     missing = []
     for section, cell, keys in validation_rows():
         found = re.findall(r"\bM(\d+)\b", cell)
