@@ -22,6 +22,7 @@ import contextlib
 import io
 import json
 import os
+import re
 import runpy
 import sys
 import time
@@ -851,8 +852,6 @@ MARGIN_FLOOR = 1e-17  # an exact check (no difference at all) is drawn here, hol
 
 def validation_rows():
     """``[(section, figure cell, [test keys])]``: every row of the validation page's tables, in order."""
-    import re
-
     section, rows = None, []
     for line in VALIDATION_PAGE.read_text().splitlines():
         if line.startswith("## "):
@@ -872,8 +871,6 @@ def margins(out):
     ``Mk`` must have a record for at least one of its tests (the others may check a status or an
     identity): the build fails otherwise.
     """
-    import re
-
     record = json.loads(MARGINS.read_text())
     tests = record["tests"]
     MEASURED["margins_written"] = record["written"]

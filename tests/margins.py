@@ -34,19 +34,26 @@ _current = None  # the running test's key ("tests/test_x.py::test_name")
 _records = {}  # key -> {"fraction", "check", "checks"}
 
 
-def _note(fraction, check):
-    if _current is None or not np.isfinite(fraction):
-        return
-    record = _records.setdefault(_current, {"fraction": 0.0, "check": "", "checks": 0})
-    record["checks"] += 1
+def _keep(records, key, fraction, check, checks):
+    """Add `checks` checks to `records[key]`, keeping the largest fraction and its check."""
+    record = records.setdefault(key, {"fraction": 0.0, "check": "", "checks": 0})
+    record["checks"] += checks
     if fraction >= record["fraction"]:
         record["fraction"], record["check"] = float(fraction), check
 
 
+def _note(fraction, check):
+    if _current is not None and np.isfinite(fraction):
+        _keep(_records, _current, fraction, check, 1)
+
+
+def _numbers(x):
+    x = np.asarray(x)
+    return x.astype(complex if np.iscomplexobj(x) else float)
+
+
 def _allclose_fraction(actual, desired, rtol, atol):
-    actual = np.asarray(actual, dtype=complex) if np.iscomplexobj(actual) else np.asarray(actual, dtype=float)
-    desired = np.asarray(desired, dtype=complex) if np.iscomplexobj(desired) else np.asarray(desired, dtype=float)
-    actual, desired = np.broadcast_arrays(actual, desired)
+    actual, desired = np.broadcast_arrays(_numbers(actual), _numbers(desired))
     finite = np.isfinite(actual) & np.isfinite(desired)
     difference = np.abs(actual[finite] - desired[finite])
     if difference.size == 0:
@@ -119,10 +126,7 @@ def pytest_runtest_teardown(item):
 
 def _merge(into, records):
     for key, record in records.items():
-        mine = into.setdefault(key, {"fraction": 0.0, "check": "", "checks": 0})
-        mine["checks"] += record["checks"]
-        if record["fraction"] >= mine["fraction"]:
-            mine["fraction"], mine["check"] = record["fraction"], record["check"]
+        _keep(into, key, record["fraction"], record["check"], record["checks"])
 
 
 def pytest_sessionfinish(session):
