@@ -180,12 +180,17 @@ class LinearModel(eqx.Module):
 
     def seal_jacobian(self, q2, qd2, qdd2, cq, cqd, cqdd):
         """``cq dF/dq + cqd dF/dq' + cqdd dF/dq''`` (n2, n2), block diagonal per node."""
-        blocks = [None] * (len(self.seal_dofs) // 2)
+        jq, jqd, jqdd = self.seal_jacobians(q2, qd2, qdd2)
+        return cq * jq + cqd * jqd + cqdd * jqdd
+
+    def seal_jacobians(self, q2, qd2, qdd2):
+        """``(dF/dq, dF/dq', dF/dq'')``, each (n2, n2), block diagonal per node: every element's
+        `force_jacobians` evaluated once."""
+        blocks = [[None] * (len(self.seal_dofs) // 2) for _ in range(3)]
         for k, s, p in zip(self.slots, self.seals, self._slot_parts(q2, qd2, qdd2)):
-            jq, jqd, jqdd = s.force_jacobians(*p, self.speed)
-            b = cq * jq + cqd * jqd + cqdd * jqdd
-            blocks[k] = b if blocks[k] is None else blocks[k] + b
-        return jsl.block_diag(*blocks)
+            for out, b in zip(blocks, s.force_jacobians(*p, self.speed)):
+                out[k] = b if out[k] is None else out[k] + b
+        return tuple(jsl.block_diag(*b) for b in blocks)
 
     def take_seal(self, v):
         """The seal-DOF entries (n2,) of a DOF vector `v` (ndof,).
@@ -283,6 +288,25 @@ def initial_state(model, q0, qdot0, t0) -> NewmarkState:
         rhs = rhs.at[i2].add(model.seal_force(q2, qd2, z2))
         A = A.at[np.ix_(i2, i2)].add(-model.seal_jacobian(q2, qd2, z2, 0.0, 0.0, 1.0))
     return NewmarkState(q=q0, qdot=qdot0, qddot=jnp.linalg.solve(A, rhs))
+
+
+def initial_state_tangent(model, q0, qdot0, t0):
+    """`initial_state` and the derivative of its ``q''`` with respect to ``(q0, q0')``,
+    ``(state, dq''/d(q0, q0'))`` with the second (ndof, 2 ndof).
+
+    The equation of motion ``M q'' + C q' + K q - E2 F_s(q2, q2', q2'') = f(t0)`` gives
+    ``A dq'' = -(K - E2 F_q E2^T) dq0 - (C - E2 F_q' E2^T) dq0'`` with ``A = M - E2 F_q'' E2^T``,
+    the Jacobians at the initial state: one LU of ``A`` for the state and the 2 ndof columns.
+    Written out rather than by `jax.jacfwd` of `initial_state`, whose tangent of ``A`` is an
+    (ndof, ndof) array per column (2 ndof^3 numbers, the largest buffer of a batched shooting).
+    """
+    s0 = initial_state(model, q0, qdot0, t0)
+    A, dq, dqd = model.M, -model.K, -model.C
+    if model.seal_dofs:
+        i2 = np.ix_(*(2 * [np.asarray(model.seal_dofs)]))
+        jq, jqd, jqdd = model.seal_jacobians(*(model.take_seal(v) for v in s0))
+        A, dq, dqd = A.at[i2].add(-jqdd), dq.at[i2].add(jq), dqd.at[i2].add(jqd)
+    return s0, jnp.linalg.solve(A, jnp.concatenate([dq, dqd], axis=1))
 
 
 def solve_small(J, g):

@@ -177,13 +177,15 @@ def pdim_step_tangent(system: PDIMSystem, state: NewmarkState, t, X: NewmarkStat
     m, c = system.model, system.coeffs
     n = m.ndof
     D, info, _, _, old2, d2 = _step(system, state, t)
-    dZ = system.operator[:, :3 * n] @ jnp.concatenate(X, axis=0)
+    # One product per block of the history columns: concatenating X into one (3 ndof, k) operand
+    # first is a copy as costly as the product (measured: 1.3x the period's tangent scan).
+    op = system.operator
+    dZ = op[:, :n] @ X.q + op[:, n:2 * n] @ X.qdot + op[:, 2 * n:3 * n] @ X.qddot
     dD = dZ[:n]
     if m.seal_dofs:
         q2 = old2[0] + d2
         qd2, qdd2 = kinematics(c, d2, old2[1], old2[2])
-        jq, jqd, jqdd = (m.seal_jacobian(q2, qd2, qdd2, *w) for w in ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0),
-                                                                     (0.0, 0.0, 1.0)))
+        jq, jqd, jqdd = m.seal_jacobians(q2, qd2, qdd2)
         J = system.schur - (jq + c.a1 * jqd + c.a0 * jqdd)
         X2 = tuple(m.take_seal(x) for x in X)
         rhs = (dZ[n:] + jq @ X2[0] + (c.a4 * jqd - c.a2 * jqdd) @ X2[1]

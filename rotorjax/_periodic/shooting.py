@@ -30,7 +30,7 @@ from .._infra.compile import compiled
 from .._analysis.unbalance import unbalance_response_core
 from .._infra.checks import check_speed
 from .._infra.implicit import implicit_root
-from .._integrate.newmark import NewmarkState, initial_state
+from .._integrate.newmark import NewmarkState, initial_state, initial_state_tangent
 from .._integrate.pdim import PDIM
 from .._integrate.stepper import AbstractTimeStepper, check_stepper
 from .._integrate.time_response import (_initial_record, _unpack, advance_guarded, integrate_period,
@@ -118,17 +118,13 @@ def monodromy_map(rotor, speed, unbalance, settings):
     n = rotor.ndof
     system = _system(rotor, speed, unbalance, settings)
 
-    def start(y):
-        s0 = initial_state(system.model, y[:n], y[n:], 0.0)
-        return s0.qddot, s0
-
     def step(system, state_and_tangents, t):
         state, X = state_and_tangents
         new, info, X = settings.solver.step_tangent(system, state, t, X)
         return (new, X), info
 
     def F(y):
-        dqdd, s0 = jax.jacfwd(start, has_aux=True)(y)
+        s0, dqdd = initial_state_tangent(system.model, y[:n], y[n:], 0.0)
         eye = jnp.eye(2 * n)
         X0 = NewmarkState(q=eye[:n], qdot=eye[n:], qddot=dqdd)
         carry = ((s0, X0), *_initial_record(system.model, s0, 0.0))
