@@ -181,6 +181,26 @@ def test_auto_chunk_size_follows_memory_budget():
     assert sweep(newton_sqrt, designs(3), chunk_size=100, progress=False).stats["chunk_size"] == 3
 
 
+def test_second_sweep_of_same_fn_traces_nothing():
+    # New design values of the same structure: the program of the first sweep (its jaxpr, its
+    # compiled chunk) serves the second, as jax.jit's does; designs of another dtype trace again.
+    traces = []
+
+    def counted(d):
+        traces.append(1)
+        return newton_sqrt(d)
+
+    first = sweep(counted, designs(), chunk_size=CHUNK, progress=False)
+    n_first = len(traces)
+    assert n_first >= 1
+    second = sweep(counted, {k: v + 1.0 for k, v in designs().items()}, chunk_size=CHUNK, progress=False)
+    assert len(traces) == n_first
+    np.testing.assert_allclose(second.values.x[2:], np.sqrt(designs()["a"][2:] + 1.0), rtol=1e-12)
+    assert first.failed().tolist() == [0, 1] and second.failed().tolist() == [0]
+    sweep(counted, {k: v.astype(np.float32) for k, v in designs().items()}, chunk_size=CHUNK, progress=False)
+    assert len(traces) > n_first
+
+
 def test_two_forced_host_devices_equal_one(one_device, tmp_path):
     out = tmp_path / "two.npz"
     _run("devices", out, XLA_FLAGS="--xla_force_host_platform_device_count=2", JAX_PLATFORMS="cpu")

@@ -13,7 +13,8 @@ scheduling; nothing here is a scheduler of its own.
 **One compiled program.** Every chunk, the last one included, is padded (with
 copies of its last design) to the same size, ``chunk_size`` rounded up to a
 multiple of the device count, and the padding is stripped from the results:
-the sweep compiles once, whatever its length. The padding of the last chunk
+the sweep compiles once, whatever its length, and a later sweep of the same `fn` over designs
+of the same structure reuses that program (as `jax.jit` reuses a function's). The padding of the last chunk
 costs at most one chunk of extra work; pass a `chunk_size` that divides the
 number of designs (and is a multiple of the device count) to have none.
 
@@ -29,6 +30,7 @@ the same devices. A checkpoint of another `fn` or design set is refused
 (`ValueError`), never mixed.
 """
 
+import collections
 import contextlib
 import hashlib
 import json
@@ -143,10 +145,9 @@ def sweep(fn, designs, *, chunk_size=None, mesh=None, checkpoint=None, progress=
     mesh = _local_mesh(mesh)
     sharding = NamedSharding(mesh, P(mesh.axis_names[0]))
     n_dev = mesh.devices.size
-    one = treedef.unflatten([jax.ShapeDtypeStruct(x.shape[1:], x.dtype) for x in leaves])
-    jaxpr, out_struct = jax.make_jaxpr(fn, return_shape=True)(one)
+    program = _program(fn, treedef, leaves, sharding)
+    jaxpr, out_struct = program.jaxpr, program.out_struct
     out_leaves, out_treedef = jax.tree_util.tree_flatten(out_struct)
-    program = _Program(fn, treedef, leaves, sharding)
     stored = _read_manifest(checkpoint)
     if chunk_size is None and stored is not None:
         chunk_size = stored.get("chunk_size")
@@ -167,7 +168,7 @@ def sweep(fn, designs, *, chunk_size=None, mesh=None, checkpoint=None, progress=
     with _progress_bar(progress, total, done, me, n_proc) as bar:
         for i in todo:
             lo, hi = i * chunk_size, min(n, (i + 1) * chunk_size)
-            chunks[i] = program.run(i, lo, hi, padded)
+            chunks[i] = program.run(leaves, i, lo, hi, padded)
             if checkpoint is not None:
                 _save_chunk(_chunk_path(checkpoint, i), chunks[i])
             bar.update(hi - lo)
@@ -182,26 +183,50 @@ def sweep(fn, designs, *, chunk_size=None, mesh=None, checkpoint=None, progress=
     return SweepResults(values=values, success=success, result=result, stats=stats)
 
 
+# The programs of recent sweeps, so that a sweep of the same `fn` over designs of the same
+# structure (a refined map, a study's next batch) traces and compiles nothing again: the same
+# rule as `jax.jit`'s, whose cache is keyed by the function too (values `fn` closes over are
+# read when it is first traced). Bounded: the least recently used program is dropped.
+_PROGRAMS: "collections.OrderedDict" = collections.OrderedDict()
+MAX_PROGRAMS = 16
+
+
+def _program(fn, treedef, leaves, sharding):
+    """The `_Program` of `fn` for designs shaped like `leaves` (the batch axis aside) on `sharding`."""
+    # `fn` by identity (the entry holds it, so its id is not reused): callables need not be hashable.
+    key = (id(fn), treedef, tuple((x.shape[1:], x.dtype.str) for x in leaves), sharding)
+    program = _PROGRAMS.pop(key, None)
+    if program is None or program.fn is not fn:
+        program = _Program(fn, treedef, leaves, sharding)
+    _PROGRAMS[key] = program
+    while len(_PROGRAMS) > MAX_PROGRAMS:
+        _PROGRAMS.popitem(last=False)
+    return program
+
+
 class _Program:
-    """``jax.jit(jax.vmap(fn))`` sharded on the batch axis, compiled once per padded chunk size."""
+    """``jax.jit(jax.vmap(fn))`` sharded on the batch axis, compiled once per padded chunk size, with
+    `fn`'s jaxpr and output structure on one design (the checkpoint's fingerprint and chunk layout)."""
 
     def __init__(self, fn, treedef, leaves, sharding):
-        self.fn, self.treedef, self.leaves, self.sharding = fn, treedef, leaves, sharding
+        self.fn, self.treedef, self.sharding = fn, treedef, sharding
+        self.design = [jax.ShapeDtypeStruct(x.shape[1:], x.dtype) for x in leaves]
+        self.jaxpr, self.out_struct = jax.make_jaxpr(fn, return_shape=True)(treedef.unflatten(self.design))
         self.jitted = jax.jit(jax.vmap(fn), in_shardings=sharding, out_shardings=sharding)
         self.compiled = {}
 
     def compile(self, size):
         if size not in self.compiled:
-            args = self.treedef.unflatten([jax.ShapeDtypeStruct((size, *x.shape[1:]), x.dtype, sharding=self.sharding)
-                                           for x in self.leaves])
+            args = self.treedef.unflatten([jax.ShapeDtypeStruct((size, *x.shape), x.dtype, sharding=self.sharding)
+                                           for x in self.design])
             self.compiled[size] = self.jitted.lower(args).compile()
         return self.compiled[size]
 
-    def run(self, i, lo, hi, size):
-        """The output leaves (NumPy, padding stripped) of designs ``lo:hi`` (chunk `i`)."""
+    def run(self, leaves, i, lo, hi, size):
+        """The output leaves (NumPy, padding stripped) of designs ``lo:hi`` (chunk `i`) of `leaves`."""
         # Pad with copies of the chunk's last design: valid inputs, whose lanes are dropped.
         idx = np.minimum(np.arange(lo, lo + size), hi - 1)
-        chunk = jax.device_put(self.treedef.unflatten([x[idx] for x in self.leaves]), self.sharding)
+        chunk = jax.device_put(self.treedef.unflatten([x[idx] for x in leaves]), self.sharding)
         try:
             out = self.compile(size)(chunk)
             return [np.asarray(x)[: hi - lo] for x in jax.tree_util.tree_leaves(out)]
