@@ -38,6 +38,10 @@ Children (each run twice, empty then warm cache):
 3. ``nonlinear``: ``stability_threshold`` (turbopump without seal), ``periodic_response``
    and ``floquet`` at 4000 rad/s, and ``time_response`` of the turbopump with its seal
    (4000 rad/s, 20 periods, dt = T/64), no targets.
+4. ``floquet_map``: the Floquet w_s map of README "Large studies" over ``--map-designs`` designs
+   (support stiffness x seal length, each bracketed at 0.7-1.6 x its linear threshold, 32 steps a
+   period): ``rj.sweep`` of ``onset_speed`` on one device in one chunk against the loop of the
+   same call, alternately, min over ``--heavy-rounds``; target >= 2.5x (issue 26, item 4).
 
 Then ``rotorjax onset MODEL --unbalance 3:1e-5:0 --range 3000 9000`` (the README's command) on
 the turbopump's model file (``rotorjax export-example``) twice,
@@ -305,7 +309,61 @@ def child_nonlinear(args):
     return res
 
 
-CHILDREN = {"linear": child_linear, "turbopump": child_turbopump, "nonlinear": child_nonlinear}
+def child_floquet_map(args):
+    """The Floquet w_s map (README, "Large studies"; `benchmarks/design_maps.py`'s formulation): the
+    turbopump with its seal over `--map-designs` designs (support stiffness x seal length), each
+    bracketed around its own linear threshold, 32 steps a period, by `rj.sweep` on one device in one
+    chunk, against the loop of the same `onset_speed` call."""
+    res = {}
+    jax, np, rj = _import_rotorjax(res)
+    n = args.map_designs
+    settings = rj.ShootingSettings(steps_per_period=32)
+    unb = rj.examples.turbopump_unbalance()
+    designs = dict(k=np.geomspace(1e7, 7e7, n), L=np.linspace(0.01, 0.04, n)[np.random.default_rng(0).permutation(n)])
+
+    def rotor(k, L):
+        return rj.examples.turbopump(k, seal=True, seal_length=L)
+
+    designs["lin"] = np.array([float(rj.stability_threshold(rotor(k, L), (500.0, 20000.0)).speed)
+                               for k, L in zip(designs["k"], designs["L"])])
+
+    def onset(d):
+        return rj.onset_speed(rotor(d["k"], d["L"]), unb, (0.7 * d["lin"], 1.6 * d["lin"]), n_bracket=4,
+                              settings=settings, throw=False)
+
+    one = [{name: v[i] for name, v in designs.items()} for i in range(n)]
+    entry = res.setdefault("floquet map", {"designs": n})
+    try:
+        t0 = _now()
+        jax.block_until_ready(onset(one[0]))
+        loop_first = _now() - t0
+        t0 = _now()
+        rj.sweep(onset, designs, chunk_size=n, progress=False)
+        entry["first"] = _now() - t0
+        if args.first_only:
+            return res
+        loop, vmapped = [], []
+        for _ in range(args.heavy_rounds):
+            t0 = _now()
+            singles = [jax.block_until_ready(onset(d)) for d in one]
+            loop.append(_now() - t0)
+            t0 = _now()
+            batch = rj.sweep(onset, designs, chunk_size=n, progress=False)
+            vmapped.append(_now() - t0)
+        entry.update(warm=min(vmapped), warm_all=vmapped,
+                     baseline=dict(name="loop", warm=min(loop), warm_all=loop, first=loop_first))
+        ref = np.array([float(s.speed) for s in singles])
+        same = np.array([bool(s.success) for s in singles]) == np.asarray(batch.success)
+        ok = np.asarray(batch.success)
+        entry["value"] = dict(max_rel_diff=float(np.max(np.abs(np.asarray(batch.values.speed)[ok] / ref[ok] - 1)))
+                              if ok.any() else None, failed=int((~ok).sum()), same_status=bool(same.all()))
+    except Exception as exc:
+        entry["error"] = f"{type(exc).__name__}: {exc}"[:500]
+    return res
+
+
+CHILDREN = {"linear": child_linear, "turbopump": child_turbopump, "nonlinear": child_nonlinear,
+            "floquet_map": child_floquet_map}
 
 
 def run_child(args):
@@ -356,7 +414,7 @@ def _tail(path, n=25):
 def spawn_child(case, cache_dir, first_only, args, logdir):
     cmd = [sys.executable, os.path.abspath(__file__), "--child", case, "--rounds", str(args.rounds),
            "--heavy-rounds", str(args.heavy_rounds), "--steps", str(args.steps),
-           "--ross-steps", str(args.ross_steps)]
+           "--ross-steps", str(args.ross_steps), "--map-designs", str(args.map_designs)]
     if first_only:
         cmd.append("--first-only")
     tag = f"{case}-{'warm' if first_only else 'empty'}"
@@ -478,6 +536,8 @@ ROWS = [
     ("periodic_response(tp_seal, 4000.0, unb)", "nonlinear", "periodic_response", None, []),
     ("floquet(per, tp_seal)", "nonlinear", "floquet", None, []),
     ("time_response(tp_seal) 20 T, dt=T/64", "nonlinear", "time_response seal", None, []),
+    ("Floquet w_s map, rj.sweep of onset_speed [loop*]", "floquet_map", "floquet map", None,
+     [("ratio", ">=", 2.5, ">=2.5x its loop")]),
 ]
 
 
@@ -500,7 +560,7 @@ def build_rows(results, papers):
         e, w = empty.get(key, {}), warm.get(key, {})
         if not e and not w:
             continue
-        ross = e.get("ross", {})
+        ross = e.get("ross", e.get("baseline", {}))  # a row without ROSS: its own baseline
         div = e.get(per, 1) if per else 1
         rdiv = e.get("ross_steps", 1) if per else 1
         row = {"case": label, "first": e.get("first"), "cached": w.get("first"),
@@ -577,7 +637,7 @@ def run_parent(args):
     logdir = tempfile.mkdtemp(prefix="bench_api_logs_")
     load0 = os.getloadavg()
     t_start = _now()
-    children = ["linear"] if args.quick else ["linear", "turbopump", "nonlinear"]
+    children = ["linear"] if args.quick else ["linear", "turbopump", "nonlinear", "floquet_map"]
     results, infos, caches = {}, {}, {}
     for case in children:
         cache = tempfile.mkdtemp(prefix=f"bench_api_cache_{case}_")
@@ -657,6 +717,9 @@ def run_parent(args):
     errors = [(r["case"], r["error"]) for r in rows if r.get("error")]
     for case, err in errors:
         print(f"ERROR {case}: {err}")
+    if any(r["case"].endswith("[loop*]") for r in rows):
+        print("* the Floquet map: the ROSS column is the loop of the single onset_speed calls, the ratio "
+              "loop / rj.sweep (one device, one chunk); first call: the sweep's compile and run")
     if any(r["case"].endswith("[ROSS*]") for r in rows):
         print("* ROSS run_critical_speed(): wn and wd of 6 modes by secant steps to rtol 5e-3 "
               "(not like for like; no target on the ratio)")
@@ -692,6 +755,7 @@ def main():
                    help="warm rounds of onset_speed, its gradient, shooting, stability_threshold")
     p.add_argument("--steps", type=int, default=20000, help="rotorjax linear time_response steps")
     p.add_argument("--ross-steps", type=int, default=2000, help="ROSS newmark steps")
+    p.add_argument("--map-designs", type=int, default=16, help="designs of the Floquet w_s map")
     p.add_argument("--child-timeout", type=float, default=1200.0, help="s per child process")
     p.add_argument("--paper-timeout", type=float, default=900.0, help="s per `paper --quick` run")
     p.add_argument("--full-timeout", type=float, default=3600.0, help="s for the full paper run")
