@@ -383,3 +383,20 @@ def test_constant_bearing_ignores_speed():
         K, C, _ = (np.asarray(a) for a in b.matrices(jnp.asarray(speed)))
         np.testing.assert_array_equal(K, [[1e6, 3e5], [-4e5, 2e6]])
         np.testing.assert_array_equal(C, [[10.0, 1.0], [2.0, 20.0]])
+
+
+def test_replaced_builds_what_tree_at_builds():
+    # The analyses' boundary swaps a rotor's supports for checked copies by `replaced` (no tree
+    # walk): the same pytree as equinox.tree_at gives, and an unknown field is refused.
+    from rotorjax._infra.checks import replaced
+
+    rotor = rj.examples.rotor_example()
+    held = tuple(rj.BearingElement(b.n, kxx=2e7, cxx=1e3) for b in rotor.bearing_elements)
+    ours = replaced(rotor, bearing_elements=held)
+    ref = eqx.tree_at(lambda r: r.bearing_elements, rotor, held)
+    assert jax.tree.structure(ours) == jax.tree.structure(ref)
+    for a, b in zip(jax.tree.leaves(ours), jax.tree.leaves(ref)):
+        assert a is b
+    assert rotor.bearing_elements is not held  # the original is untouched
+    with pytest.raises(AttributeError, match="no field"):
+        replaced(rotor, bearings=held)

@@ -7,7 +7,7 @@ import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
-from .._infra.checks import concrete, node_index, require
+from .._infra.checks import concrete, node_index, replaced, require
 
 EXTRAPOLATION = ("raise", "hold")
 # The one table of the 8 coefficient names, in the row order of `BearingElement.coefficients`
@@ -240,4 +240,4 @@ def check_tables_here(rotor, speeds, where):
             raise RuntimeError(_outside_message(bearings[i].n, f"[{f[0]}, {f[-1]}] rad/s",
                                                 f" ({where} at {outside[0]} rad/s)"))
         new[i] = _held(bearings[i])
-    return eqx.tree_at(lambda r: r.bearing_elements, rotor, tuple(new))
+    return replaced(rotor, bearing_elements=tuple(new))

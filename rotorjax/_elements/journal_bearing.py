@@ -60,7 +60,6 @@ J. E. T. Penny, S. D. Garvey, A. W. Lees, *Dynamics of Rotating Machines*, CUP (
 "Short-bearing approximation for full journal bearings", NACA TN 2808 (1952).
 """
 
-import dataclasses
 
 import equinox as eqx
 import jax
@@ -68,7 +67,7 @@ import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
-from .._infra.checks import concrete, require
+from .._infra.checks import concrete, replaced, require
 from .._infra.compile import compiled
 from .._infra.implicit import implicit_root
 from .._infra.results import RESULTS, AbstractResults, messages, throw_if_failed, where
@@ -568,11 +567,7 @@ def _equilibrium_results(bearing, speeds):
 def _checked_copy(bearing):
     """`bearing` with ``checked=True``: its fields as they are (as a pytree's unflattening
     builds a module, no constructor and no operation on its arrays)."""
-    new = object.__new__(JournalBearing)
-    for f in dataclasses.fields(bearing):
-        object.__setattr__(new, f.name, getattr(bearing, f.name))
-    object.__setattr__(new, "checked", True)
-    return new
+    return replaced(bearing, checked=True)
 
 
 def check_journals_here(rotor, speeds, where_):
@@ -608,7 +603,7 @@ def check_journals_here(rotor, speeds, where_):
             text = np.atleast_1d(np.asarray(messages(res), dtype=object))[failed][0]
             raise RuntimeError(f"{where_} at {s[failed][0]} rad/s: journal bearing {name}: {text}")
         new[i] = _checked_copy(b)
-    return eqx.tree_at(lambda r: r.nonlinear_elements, rotor, tuple(new))
+    return replaced(rotor, nonlinear_elements=tuple(new))
 
 
 def check_supports_here(rotor, speeds, where_):

@@ -15,6 +15,7 @@ The ``check_*`` functions are the analyses' argument checks, called first in
 each public entry point (before anything compiles).
 """
 
+import dataclasses
 import numbers
 
 import jax
@@ -27,10 +28,31 @@ class InputTypeError(TypeError, ValueError):
 
 def concrete(x):
     """``x`` as a NumPy array, or ``None`` when it is (or contains) a tracer."""
+    # The usual leaves first, without a tree walk: an analysis' boundary checks every element.
+    if isinstance(x, jax.core.Tracer):
+        return None
+    if isinstance(x, (jax.Array, np.ndarray, np.generic, float, int)):
+        return np.asarray(x)
     leaves = jax.tree_util.tree_leaves(x)
     if any(isinstance(leaf, jax.core.Tracer) for leaf in leaves):
         return None
     return np.asarray(x)
+
+
+def replaced(module, **changes):
+    """`module` (an `equinox.Module`) with the fields `changes` replaced, built as unflattening
+    a pytree builds it: no constructor, no check, no operation on its arrays.
+
+    `equinox.tree_at` does the same by flattening the whole tree twice, which on a rotor of
+    ~100 elements costs more than a warm analysis (6-10 ms on `compressor_example`);
+    `dataclasses.replace` would run the constructor.
+    """
+    new = object.__new__(type(module))
+    for f in dataclasses.fields(module):
+        object.__setattr__(new, f.name, changes.pop(f.name) if f.name in changes else getattr(module, f.name))
+    if changes:
+        raise AttributeError(f"{type(module).__name__} has no field(s) {sorted(changes)}")
+    return new
 
 
 def _shown(v):
