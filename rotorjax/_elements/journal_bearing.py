@@ -60,7 +60,6 @@ J. E. T. Penny, S. D. Garvey, A. W. Lees, *Dynamics of Rotating Machines*, CUP (
 "Short-bearing approximation for full journal bearings", NACA TN 2808 (1952).
 """
 
-
 import equinox as eqx
 import jax
 import jax.numpy as jnp

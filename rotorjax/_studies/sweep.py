@@ -13,10 +13,11 @@ scheduling; nothing here is a scheduler of its own.
 **One compiled program.** Every chunk, the last one included, is padded (with
 copies of its last design) to the same size, ``chunk_size`` rounded up to a
 multiple of the device count, and the padding is stripped from the results:
-the sweep compiles once, whatever its length, and a later sweep of the same `fn` over designs
-of the same structure reuses that program (as `jax.jit` reuses a function's). The padding of the last chunk
-costs at most one chunk of extra work; pass a `chunk_size` that divides the
-number of designs (and is a multiple of the device count) to have none.
+the sweep compiles once, whatever its length, and a later sweep of the same
+`fn` over designs of the same structure reuses that program (as `jax.jit`
+reuses a function's). The padding of the last chunk costs at most one chunk of
+extra work; pass a `chunk_size` that divides the number of designs (and is a
+multiple of the device count) to have none.
 
 **Nothing lost.** With ``checkpoint=PATH`` each finished chunk is written to
 ``PATH/chunk_NNNNNN.npz`` atomically (a temporary file in the same directory,
