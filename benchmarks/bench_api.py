@@ -40,8 +40,9 @@ Children (each run twice, empty then warm cache):
    (4000 rad/s, 20 periods, dt = T/64), no targets.
 4. ``floquet_map``: the Floquet w_s map of README "Large studies" over ``--map-designs`` designs
    (support stiffness x seal length, each bracketed at 0.7-1.6 x its linear threshold, 32 steps a
-   period): ``rj.sweep`` of ``onset_speed`` on one device in one chunk against the loop of the
-   same call, alternately, min over ``--heavy-rounds``; target >= 2.5x (issue 26, item 4).
+   period): ``rj.sweep`` of ``onset_speed`` on one device in chunks of ``--map-chunk`` (8; on a
+   CPU one chunk per core runs at once) against the loop of the same call, alternately, min over
+   ``--heavy-rounds``; target >= 2.5x (issue 26, item 4).
 
 Then ``rotorjax onset MODEL --unbalance 3:1e-5:0 --range 3000 9000`` (the README's command) on
 the turbopump's model file (``rotorjax export-example``) twice,
@@ -312,8 +313,9 @@ def child_nonlinear(args):
 def child_floquet_map(args):
     """The Floquet w_s map (README, "Large studies"; `benchmarks/design_maps.py`'s formulation): the
     turbopump with its seal over `--map-designs` designs (support stiffness x seal length), each
-    bracketed around its own linear threshold, 32 steps a period, by `rj.sweep` on one device in one
-    chunk, against the loop of the same `onset_speed` call."""
+    bracketed around its own linear threshold, 32 steps a period, by `rj.sweep` on one device in
+    chunks of `--map-chunk` (on a CPU one chunk per core runs at once), against the loop of the same
+    `onset_speed` call."""
     res = {}
     jax, np, rj = _import_rotorjax(res)
     n = args.map_designs
@@ -332,13 +334,14 @@ def child_floquet_map(args):
                               settings=settings, throw=False)
 
     one = [{name: v[i] for name, v in designs.items()} for i in range(n)]
-    entry = res.setdefault("floquet map", {"designs": n})
+    chunk = args.map_chunk
+    entry = res.setdefault("floquet map", {"designs": n, "chunk_size": chunk})
     try:
         t0 = _now()
         jax.block_until_ready(onset(one[0]))
         loop_first = _now() - t0
         t0 = _now()
-        rj.sweep(onset, designs, chunk_size=n, progress=False)
+        rj.sweep(onset, designs, chunk_size=chunk, progress=False)
         entry["first"] = _now() - t0
         if args.first_only:
             return res
@@ -348,9 +351,9 @@ def child_floquet_map(args):
             singles = [jax.block_until_ready(onset(d)) for d in one]
             loop.append(_now() - t0)
             t0 = _now()
-            batch = rj.sweep(onset, designs, chunk_size=n, progress=False)
+            batch = rj.sweep(onset, designs, chunk_size=chunk, progress=False)
             vmapped.append(_now() - t0)
-        entry.update(warm=min(vmapped), warm_all=vmapped,
+        entry.update(warm=min(vmapped), warm_all=vmapped, workers=batch.stats["workers"],
                      baseline=dict(name="loop", warm=min(loop), warm_all=loop, first=loop_first))
         ref = np.array([float(s.speed) for s in singles])
         same = np.array([bool(s.success) for s in singles]) == np.asarray(batch.success)
@@ -414,7 +417,8 @@ def _tail(path, n=25):
 def spawn_child(case, cache_dir, first_only, args, logdir):
     cmd = [sys.executable, os.path.abspath(__file__), "--child", case, "--rounds", str(args.rounds),
            "--heavy-rounds", str(args.heavy_rounds), "--steps", str(args.steps),
-           "--ross-steps", str(args.ross_steps), "--map-designs", str(args.map_designs)]
+           "--ross-steps", str(args.ross_steps), "--map-designs", str(args.map_designs),
+           "--map-chunk", str(args.map_chunk)]
     if first_only:
         cmd.append("--first-only")
     tag = f"{case}-{'warm' if first_only else 'empty'}"
@@ -719,7 +723,8 @@ def run_parent(args):
         print(f"ERROR {case}: {err}")
     if any(r["case"].endswith("[loop*]") for r in rows):
         print("* the Floquet map: the ROSS column is the loop of the single onset_speed calls, the ratio "
-              "loop / rj.sweep (one device, one chunk); first call: the sweep's compile and run")
+              f"loop / rj.sweep (one device, chunks of {args.map_chunk}, one per core at once on a CPU); "
+              "first call: the sweep's compile and run")
     if any(r["case"].endswith("[ROSS*]") for r in rows):
         print("* ROSS run_critical_speed(): wn and wd of 6 modes by secant steps to rtol 5e-3 "
               "(not like for like; no target on the ratio)")
@@ -756,6 +761,7 @@ def main():
     p.add_argument("--steps", type=int, default=20000, help="rotorjax linear time_response steps")
     p.add_argument("--ross-steps", type=int, default=2000, help="ROSS newmark steps")
     p.add_argument("--map-designs", type=int, default=16, help="designs of the Floquet w_s map")
+    p.add_argument("--map-chunk", type=int, default=8, help="its rj.sweep chunk size")
     p.add_argument("--child-timeout", type=float, default=1200.0, help="s per child process")
     p.add_argument("--paper-timeout", type=float, default=900.0, help="s per `paper --quick` run")
     p.add_argument("--full-timeout", type=float, default=3600.0, help="s for the full paper run")

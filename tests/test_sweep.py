@@ -181,6 +181,21 @@ def test_auto_chunk_size_follows_memory_budget():
     assert sweep(newton_sqrt, designs(3), chunk_size=100, progress=False).stats["chunk_size"] == 3
 
 
+def test_concurrent_chunks_equal_one_at_a_time(one_device, monkeypatch):
+    # On a CPU device the chunks run one per core at once, each one call of the same program:
+    # the same numbers, bit for bit, as running them one after another.
+    import rotorjax._studies.sweep as sweep_module
+
+    per_device = len(os.sched_getaffinity(0)) // len(jax.local_devices())
+    assert one_device.stats["workers"] == max(1, min(per_device, one_device.stats["n_chunks"]))
+    monkeypatch.setattr(sweep_module, "_chunk_workers", lambda mesh: 1)
+    serial = sweep(newton_sqrt, designs(), chunk_size=CHUNK, progress=False)
+    assert serial.stats["workers"] == 1
+    for x, y in zip(_leaves(serial), _leaves(one_device)):
+        np.testing.assert_array_equal(x, y)
+    np.testing.assert_array_equal(serial.success, one_device.success)
+
+
 def test_second_sweep_of_same_fn_traces_nothing():
     # New design values of the same structure: the program of the first sweep (its jaxpr, its
     # compiled chunk) serves the second, as jax.jit's does; designs of another dtype trace again.

@@ -8,7 +8,10 @@ A design study maps one analysis over 10^4 to 10^6 designs: more than one
 P("designs"))``), and, after `jax.distributed.initialize`, gives each process
 every ``process_count``-th chunk and gathers the results on every process
 (`jax.experimental.multihost_utils.process_allgather`). JAX does the
-scheduling; nothing here is a scheduler of its own.
+scheduling; nothing here is a scheduler of its own, except that on CPU devices
+as many chunks run at once as there are cores per device (threads, each one call
+of the same program; `_chunk_workers`): one XLA:CPU execution of a batched loop
+keeps one core busy.
 
 **One compiled program.** Every chunk, the last one included, is padded (with
 copies of its last design) to the same size, ``chunk_size`` rounded up to a
@@ -32,6 +35,7 @@ the same devices. A checkpoint of another `fn` or design set is refused
 """
 
 import collections
+import concurrent.futures
 import contextlib
 import hashlib
 import json
@@ -76,7 +80,8 @@ class SweepResults(eqx.Module):
       (in leaf order) or `RESULTS.successful`; None when `fn` returns no `RESULTS` item.
     - `stats`: dict: ``n_designs``, ``chunk_size``, ``n_chunks``, ``computed`` and
       ``loaded`` (chunks this process computed, or read from the checkpoint, in this call),
-      ``devices`` (per process), ``processes``, ``seconds``.
+      ``devices`` (per process), ``processes``, ``workers`` (chunks run at once: the cores per
+      device on CPUs, else 1), ``seconds``.
     """
 
     values: Any
@@ -126,7 +131,8 @@ def sweep(fn, designs, *, chunk_size=None, mesh=None, checkpoint=None, progress=
       a sweep started again after being killed computes only the missing chunks. Under
       `jax.distributed` it may be shared by the processes or local to each.
     - `progress`: show a progress bar (`tqdm`, on stderr) with the rate and time left.
-    - `memory_budget`: bytes per device for one chunk, used when `chunk_size` is None.
+    - `memory_budget`: bytes per device for the chunks that run at once (one per core on a
+      CPU device, each then gets its share), used when `chunk_size` is None.
       Default: `MEMORY_FRACTION` of the device's memory where it says, else
       `DEFAULT_MEMORY_BUDGET`. The chunk is then at most ``n_designs / TARGET_CHUNKS``
       designs, and smaller where XLA's memory analysis of that program
@@ -152,8 +158,9 @@ def sweep(fn, designs, *, chunk_size=None, mesh=None, checkpoint=None, progress=
     stored = _read_manifest(checkpoint)
     if chunk_size is None and stored is not None:
         chunk_size = stored.get("chunk_size")
+    workers = _chunk_workers(mesh)
     if chunk_size is None:
-        chunk_size = _auto_chunk_size(program, n, n_dev, memory_budget, mesh.devices.flat[0])
+        chunk_size = _auto_chunk_size(program, n, n_dev, memory_budget, mesh.devices.flat[0], workers)
     chunk_size = min(_check_chunk_size(chunk_size), n)  # no chunk of padding only
     padded = _round_up(chunk_size, n_dev)
     n_chunks = -(-n // chunk_size)
@@ -166,13 +173,15 @@ def sweep(fn, designs, *, chunk_size=None, mesh=None, checkpoint=None, progress=
               for i in mine if checkpoint is not None and os.path.exists(_chunk_path(checkpoint, i))}
     todo = [i for i in mine if i not in chunks]
     total, done = (sum(_size(i, chunk_size, n) for i in c) for c in (mine, chunks))
+    workers = min(workers, len(todo)) or 1
     with _progress_bar(progress, total, done, me, n_proc) as bar:
-        for i in todo:
-            lo, hi = i * chunk_size, min(n, (i + 1) * chunk_size)
-            chunks[i] = program.run(leaves, i, lo, hi, padded)
+        def finished(i, out):
+            chunks[i] = out
             if checkpoint is not None:
-                _save_chunk(_chunk_path(checkpoint, i), chunks[i])
-            bar.update(hi - lo)
+                _save_chunk(_chunk_path(checkpoint, i), out)
+            bar.update(_size(i, chunk_size, n))
+
+        _run_chunks(program, leaves, todo, chunk_size, n, padded, workers, finished)
     computed, loaded = len(todo), len(mine) - len(todo)
     if n_proc > 1:
         chunks = _gather(chunks, n_chunks, chunk_size, n, out_leaves, n_proc)
@@ -180,8 +189,53 @@ def sweep(fn, designs, *, chunk_size=None, mesh=None, checkpoint=None, progress=
     values = out_treedef.unflatten(stacked)
     success, result = _status(values, n)
     stats = dict(n_designs=n, chunk_size=chunk_size, n_chunks=n_chunks, computed=computed, loaded=loaded,
-                 devices=n_dev, processes=n_proc, seconds=time.perf_counter() - start)
+                 devices=n_dev, processes=n_proc, workers=workers, seconds=time.perf_counter() - start)
     return SweepResults(values=values, success=success, result=result, stats=stats)
+
+
+def _chunk_workers(mesh):
+    """How many chunks run at once in this process: on CPU devices, the cores per device.
+
+    One XLA:CPU execution of a batched loop keeps about one core busy (it does not split the
+    lanes of a `jax.vmap`-ed while loop over threads), so on a CPU the chunks of a sweep run
+    concurrently, one per core, each still one call of the same compiled program: the results
+    are those of running them one after another, bit for bit. Elsewhere (a GPU runs one
+    program at a time) and with as many devices as cores, one at a time.
+    """
+    devices = list(mesh.devices.flat)
+    if any(d.platform != "cpu" for d in devices):
+        return 1
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    return max(1, cores // len(devices))
+
+
+def _run_chunks(program, leaves, todo, chunk_size, n, padded, workers, finished):
+    """Run the chunks `todo`, `workers` at a time, calling ``finished(i, out)`` (in this thread) as
+    each completes. The first chunk that raises stops the others not yet started, and its
+    error is raised once those running have finished (and been handed to `finished`)."""
+    bounds = {i: (i * chunk_size, min(n, (i + 1) * chunk_size)) for i in todo}
+    if workers <= 1:
+        for i in todo:
+            finished(i, program.run(leaves, i, *bounds[i], padded))
+        return
+    program.compile(padded)  # once, here, not by two threads at the same time
+    with concurrent.futures.ThreadPoolExecutor(workers, thread_name_prefix="rotorjax-sweep") as pool:
+        futures = {pool.submit(program.run, leaves, i, *bounds[i], padded): i for i in todo}
+        error = None
+        for fut in concurrent.futures.as_completed(futures):
+            try:
+                out = fut.result()
+            except concurrent.futures.CancelledError:
+                continue
+            except RuntimeError as e:
+                if error is None:
+                    error = e
+                    for f in futures:
+                        f.cancel()
+                continue
+            finished(futures[fut], out)
+    if error is not None:
+        raise error
 
 
 # The programs of recent sweeps, so that a sweep of the same `fn` over designs of the same
@@ -233,8 +287,8 @@ class _Program:
             return [np.asarray(x)[: hi - lo] for x in jax.tree_util.tree_leaves(out)]
         except (jax.errors.JaxRuntimeError, eqx.EquinoxRuntimeError) as e:
             raise RuntimeError(
-                f"sweep: fn raised in chunk {i} (designs {lo}..{hi - 1}); the chunks before it are kept "
-                f"where a checkpoint is given. Call the analysis inside fn with throw=False so that a "
+                f"sweep: fn raised in chunk {i} (designs {lo}..{hi - 1}); the chunks finished before it "
+                f"are kept where a checkpoint is given. Call the analysis inside fn with throw=False so that a "
                 f"failed design is kept beside the others (its `result` says why). The error: {e}") from e
 
 
@@ -272,11 +326,13 @@ def _check_chunk_size(chunk_size):
     return int(chunk_size)
 
 
-def _auto_chunk_size(program, n, n_dev, memory_budget, device):
-    """The largest chunk within `memory_budget` per device, at most ``n / TARGET_CHUNKS`` designs."""
+def _auto_chunk_size(program, n, n_dev, memory_budget, device, workers=1):
+    """The largest chunk within `memory_budget` per device (shared by the `workers` chunks that run
+    at once), at most ``n / TARGET_CHUNKS`` designs."""
     if memory_budget is None:
         limit = (device.memory_stats() or {}).get("bytes_limit")
         memory_budget = MEMORY_FRACTION * limit if limit else DEFAULT_MEMORY_BUDGET
+    memory_budget = memory_budget / workers
     cap = _round_up(-(-n // TARGET_CHUNKS), n_dev)
     if cap == n_dev:
         return cap
