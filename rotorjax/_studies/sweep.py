@@ -219,9 +219,10 @@ def _run_chunks(program, leaves, todo, chunk_size, n, padded, workers, finished)
             finished(i, program.run(leaves, i, *bounds[i], padded))
         return
     program.compile(padded)  # once, here, not by two threads at the same time
-    with concurrent.futures.ThreadPoolExecutor(workers, thread_name_prefix="rotorjax-sweep") as pool:
+    pool = concurrent.futures.ThreadPoolExecutor(workers, thread_name_prefix="rotorjax-sweep")
+    error = None
+    try:
         futures = {pool.submit(program.run, leaves, i, *bounds[i], padded): i for i in todo}
-        error = None
         for fut in concurrent.futures.as_completed(futures):
             try:
                 out = fut.result()
@@ -234,6 +235,10 @@ def _run_chunks(program, leaves, todo, chunk_size, n, padded, workers, finished)
                         f.cancel()
                 continue
             finished(futures[fut], out)
+    finally:
+        # On an error or an interrupt (Ctrl-C) the chunks not yet started are dropped, and the at
+        # most `workers` running ones finish: a sweep stops within one chunk's time.
+        pool.shutdown(wait=True, cancel_futures=True)
     if error is not None:
         raise error
 
