@@ -273,6 +273,23 @@ def predictor(c, qdot, qddot):
     return c.dt * qdot + 0.5 * c.dt**2 * qddot
 
 
+def _initial_equation(model, q0, qdot0, t0):
+    """``(A, rhs, (F_q, F_q'))`` of the equation of motion at `t0` solved for ``q''``: ``A q'' = rhs``
+    with ``A = M - E2 F_q'' E2^T``, and the seal Jacobians in ``q`` and ``q'`` (n2, n2; None
+    without seals), all at ``q'' = 0``. Exact for the acceleration because seal forces are
+    affine in it (the Muszynska fluid inertia ``m_f`` is constant), so none of the Jacobians
+    depends on it."""
+    rhs = model.external_force(t0) - model.C @ qdot0 - model.K @ q0
+    A, jac = model.M, None
+    if model.seal_dofs:
+        i2 = np.asarray(model.seal_dofs)
+        q2, qd2, z2 = q0[i2], qdot0[i2], jnp.zeros(len(i2))
+        rhs = rhs.at[i2].add(model.seal_force(q2, qd2, z2))
+        jq, jqd, jqdd = model.seal_jacobians(q2, qd2, z2)
+        A, jac = A.at[np.ix_(i2, i2)].add(-jqdd), (jq, jqd)
+    return A, rhs, jac
+
+
 def initial_state(model, q0, qdot0, t0) -> NewmarkState:
     """The state at `t0` (s) with ``q''`` from the equation of motion.
 
@@ -280,13 +297,7 @@ def initial_state(model, q0, qdot0, t0) -> NewmarkState:
     step from ``q'' = 0``, which is exact because seal forces are affine in the
     acceleration (the Muszynska fluid inertia ``m_f`` is constant).
     """
-    rhs = model.external_force(t0) - model.C @ qdot0 - model.K @ q0
-    A = model.M
-    if model.seal_dofs:
-        i2 = np.asarray(model.seal_dofs)
-        q2, qd2, z2 = q0[i2], qdot0[i2], jnp.zeros(len(i2))
-        rhs = rhs.at[i2].add(model.seal_force(q2, qd2, z2))
-        A = A.at[np.ix_(i2, i2)].add(-model.seal_jacobian(q2, qd2, z2, 0.0, 0.0, 1.0))
+    A, rhs, _ = _initial_equation(model, q0, qdot0, t0)
     return NewmarkState(q=q0, qdot=qdot0, qddot=jnp.linalg.solve(A, rhs))
 
 
@@ -296,17 +307,17 @@ def initial_state_tangent(model, q0, qdot0, t0):
 
     The equation of motion ``M q'' + C q' + K q - E2 F_s(q2, q2', q2'') = f(t0)`` gives
     ``A dq'' = -(K - E2 F_q E2^T) dq0 - (C - E2 F_q' E2^T) dq0'`` with ``A = M - E2 F_q'' E2^T``,
-    the Jacobians at the initial state: one LU of ``A`` for the state and the 2 ndof columns.
+    the Jacobians at the initial state: one solve with ``A`` for the state and the 2 ndof columns.
     Written out rather than by `jax.jacfwd` of `initial_state`, whose tangent of ``A`` is an
     (ndof, ndof) array per column (2 ndof^3 numbers, the largest buffer of a batched shooting).
     """
-    s0 = initial_state(model, q0, qdot0, t0)
-    A, dq, dqd = model.M, -model.K, -model.C
-    if model.seal_dofs:
+    A, rhs, jac = _initial_equation(model, q0, qdot0, t0)
+    dq, dqd = -model.K, -model.C
+    if jac is not None:
         i2 = np.ix_(*(2 * [np.asarray(model.seal_dofs)]))
-        jq, jqd, jqdd = model.seal_jacobians(*(model.take_seal(v) for v in s0))
-        A, dq, dqd = A.at[i2].add(-jqdd), dq.at[i2].add(jq), dqd.at[i2].add(jqd)
-    return s0, jnp.linalg.solve(A, jnp.concatenate([dq, dqd], axis=1))
+        dq, dqd = dq.at[i2].add(jac[0]), dqd.at[i2].add(jac[1])
+    X = jnp.linalg.solve(A, jnp.concatenate([rhs[:, None], dq, dqd], axis=1))
+    return NewmarkState(q=q0, qdot=qdot0, qddot=X[:, 0]), X[:, 1:]
 
 
 def solve_small(J, g):
