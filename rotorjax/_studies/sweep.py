@@ -210,15 +210,13 @@ def _chunk_workers(mesh):
 
 
 def _run_chunks(program, leaves, todo, chunk_size, n, padded, workers, finished):
-    """Run the chunks `todo`, `workers` at a time, calling ``finished(i, out)`` (in this thread) as
-    each completes. The first chunk that raises stops the others not yet started, and its
-    error is raised once those running have finished (and been handed to `finished`)."""
+    """Run the chunks `todo`, `workers` at a time (one worker: in order), calling
+    ``finished(i, out)`` (in this thread) as each completes. The first chunk that raises stops the
+    others not yet started, and its error is raised once those running have finished (and been
+    handed to `finished`)."""
     bounds = {i: (i * chunk_size, min(n, (i + 1) * chunk_size)) for i in todo}
-    if workers <= 1:
-        for i in todo:
-            finished(i, program.run(leaves, i, *bounds[i], padded))
-        return
-    program.compile(padded)  # once, here, not by two threads at the same time
+    if todo:
+        program.compile(padded)  # once, here, not by two threads at the same time
     pool = concurrent.futures.ThreadPoolExecutor(workers, thread_name_prefix="rotorjax-sweep")
     error = None
     try:
