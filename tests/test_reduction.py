@@ -12,12 +12,14 @@ compared once.
 
 import warnings
 
+import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
 
 import rotorjax as rj
+from rotorjax._analysis import reduction as _reduction
 from rotorjax._infra.results import RESULTS
 
 from random_rotors import random_rotor as _rotor
@@ -140,6 +142,38 @@ def test_auto_reduces_large_rotors_only():
         rj.modal(small, 0.0, num_modes=2, reduction="fast")
     with pytest.raises(ValueError, match="num_vectors"):
         rj.ModalReduction(num_vectors=0)
+    for bad in (-1, 2.0, True):
+        with pytest.raises(ValueError, match="num_attachments"):
+            rj.ModalReduction(num_attachments=bad)
+    for bad in (0.0, 1.5, "1e-3"):
+        with pytest.raises(ValueError, match="coupling_tol"):
+            rj.ModalReduction(coupling_tol=bad)
+
+
+def test_coupled_attachments_are_chosen_on_concrete_values_only():
+    """`resolve_attachments` computes the couplings only where it may fix a static count: a
+    rotor with few support DOFs, a count given, ``coupling_tol=None`` and a traced rotor (a
+    user's transform: shapes cannot follow values there) all keep the reduction as given."""
+    from rotorjax._analysis.reduction import MIN_COUPLED_DOFS, attachment_dofs, resolve_attachments
+
+    small = _rotor(6)
+    assert attachment_dofs(small).size < MIN_COUPLED_DOFS
+    red = rj.ModalReduction()
+    assert resolve_attachments(red, small, 500.0, 6) is red
+    many = _many_supports()
+    assert attachment_dofs(many).size >= MIN_COUPLED_DOFS
+    for given in (rj.ModalReduction(num_attachments=3), rj.ModalReduction(coupling_tol=None), None):
+        assert resolve_attachments(given, many, 500.0, 6) is given
+    seen = []
+    jax.eval_shape(lambda r: seen.append(resolve_attachments(red, r, 500.0, 6)) or r.ndof, many)
+    assert seen == [red]
+
+
+def _many_supports():
+    """A 44-DOF random rotor with three more (isotropic) supports: 10 support DOFs."""
+    rotor = _rotor(6)
+    extra = tuple(rj.BearingElement(n, kxx=2e6, cxx=50.0) for n in (2, 5, 8))
+    return eqx.tree_at(lambda r: r.bearing_elements, rotor, rotor.bearing_elements + extra)
 
 
 def test_compressor_example_agrees_with_full():
@@ -150,6 +184,22 @@ def test_compressor_example_agrees_with_full():
         warnings.simplefilter("ignore")
         rotor = rj.from_ross(ross.compressor_example(), extrapolation="hold")
     _assert_modes_agree(rj.modal(rotor, 1101.0, num_modes=8), rj.modal(rotor, 1101.0, num_modes=8, reduction=None))
+    # Campbell: the default keeps the most coupled of the 28 support directions
+    # (``rotorjax._analysis.reduction``, "Coupled attachments"); the full model's modes at each
+    # speed by the modal program compiled above. A basis with too few of them is reported.
+    speeds = np.linspace(420.0, 1150.0, 4)
+    assert _reduction.attachment_dofs(rotor).size == 28
+    kept = _reduction.resolve_attachments(rj.ModalReduction(), rotor, 785.0, 8).num_attachments
+    assert kept is not None and 4 <= kept < 28, kept
+    camp = rj.campbell(rotor, speeds, num_modes=8)
+    assert bool(camp.result == RESULTS.successful), np.max(np.asarray(camp.error))
+    for i, w in enumerate(speeds):
+        full = rj.modal(rotor, w, num_modes=8, reduction=None)
+        np.testing.assert_allclose(np.asarray(camp.wn[i]), np.asarray(full.wn), rtol=REDUCED_RTOL)
+        ld, ld_full = np.asarray(camp.log_dec[i]), np.asarray(full.log_dec)
+        assert_below(np.abs(ld - ld_full), REDUCED_RTOL * np.maximum(np.abs(ld_full), LOG_DEC_FLOOR), or_equal=True)
+    few = rj.campbell(rotor, speeds, num_modes=8, reduction=rj.ModalReduction(num_attachments=2))
+    assert bool(few.result == RESULTS.reduction_inaccurate), np.max(np.asarray(few.error))
     speeds = np.linspace(420.0, 1150.0, 12)
     full = rj.unbalance_response(rotor, speeds, node=29, magnitude=1e-4, reduction=None)
     red = rj.unbalance_response(rotor, speeds, node=29, magnitude=1e-4)

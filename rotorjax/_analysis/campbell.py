@@ -84,7 +84,9 @@ def campbell(rotor, speeds, num_modes=12, hysteretic=HYSTERETIC_DEFAULT, reducti
     `num_modes` (static, as in `modal`); `hysteretic` as in `modal` (default
     ``"rotating_frame"``, the package's policy: ``rotorjax._analysis.modal``);
     `reduction` as in `modal` (a `ModalReduction` builds one basis, at the middle of
-    `speeds`, and solves every speed on it). Compiled once per rotor structure, number
+    `speeds`, and solves every speed on it; it keeps the supports' attachment directions whose
+    coupling exceeds `ModalReduction.coupling_tol`, chosen before the program runs:
+    ``rotorjax._analysis.reduction``, "Coupled attachments"). Compiled once per rotor structure, number
     of speeds, `num_modes`, policy and reduction.
 
     **Raises:** `ValueError` for bad `speeds`, `num_modes` or `hysteretic`.
@@ -94,7 +96,9 @@ def campbell(rotor, speeds, num_modes=12, hysteretic=HYSTERETIC_DEFAULT, reducti
     hysteretic = effective_hysteretic(rotor, hysteretic, "campbell")
     reduction = _reduction.resolve(reduction, rotor, "campbell")
     rotor = check_supports_here(rotor, speeds, "campbell")
-    return _campbell_jit(rotor, jnp.asarray(speeds, dtype=float), num_modes, hysteretic, reduction)
+    speeds = jnp.asarray(speeds, dtype=float)
+    reduction = _reduction.resolve_attachments(reduction, rotor, reference_speed(speeds), num_modes)
+    return _campbell_jit(rotor, speeds, num_modes, hysteretic, reduction)
 
 
 @compiled

@@ -380,7 +380,8 @@ def build_basis(rotor, speed, num_modes, reduction, unbalance=()):
     """The `ReducedModel` of `rotor` for `num_modes` modes, built at `speed` (rad/s)."""
     nv = reduction.num_vectors or default_vectors(num_modes)
     return _reduction.build(rotor, speed, nv, reduction.iterations, unbalance=unbalance,
-                            attachments=reduction.attachments)
+                            attachments=reduction.attachments, num_attachments=reduction.num_attachments,
+                            num_modes=num_modes)
 
 
 def reduced_modal(model, rotor, speed, num_modes, hysteretic, rtol) -> ModalResults:

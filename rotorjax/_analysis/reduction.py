@@ -12,6 +12,22 @@ residual-flexibility (static) correction of pseudo-modal reduction (Friswell et 
 ch. 6; ROSS 2.0's ``model_reduction.py`` keeps the modes only). The basis is rotated to the
 Ritz vectors of ``(M0, K0)`` (M0-orthonormal), and gradients are stopped through it.
 
+**Coupled attachments** (`ModalReduction.coupling_tol`). Each support DOF's attachment carries
+the static response of the modes left out; what it contributes to the retained modes scales
+with the support's coefficients times that residual flexibility. The attachments are rotated to
+the eigenvectors of the dimensionless matrix ``W^1/2 G W^1/2`` (``G = E^T (K^-1 - P) E`` the
+residual flexibility at the support DOFs, ``P`` the retained subspace's part; ``W`` the
+supports' coefficient scale, ``|k| + w |c| + w^2 |m|`` at the reference speed, ``w`` the
+frequency of the subspace's undamped mode as high as the modes asked for), whose eigenvalues
+``s_i`` (`coupling_spectrum`) are the couplings: a direction with ``s_i`` far below 1 moves the
+retained eigenvalues by ``O(s_i^2)`` after the second-order correction below. An analysis that
+solves the reduced model at many speeds (`campbell`, `stability_threshold`) keeps the
+directions with ``s_i > coupling_tol`` (computed at the call on concrete values,
+`resolve_attachments`): on ROSS's compressor 6 to 8 of the 28 support directions (14 supports:
+two bearings and twelve seals), which makes each reduced eigen-solve about 3x cheaper; the
+error estimates below still check every
+mode. A traced rotor (a user's `jax.vmap`/`jax.grad`) keeps every attachment.
+
 **The reduced model.** The structural matrices (shafts, disks) do not depend on speed and
 are projected once, ``V^T X V``; the supports act on a few DOFs and are projected at every
 speed from their (2, 2) blocks. An analysis at a speed then costs an eigen-solve of size
@@ -37,7 +53,8 @@ import numpy as np
 from jax import Array
 
 from .._model.assembly import SystemMatrices, assemble_structure, support_blocks, support_index
-from .._infra.checks import concrete
+from .._infra.checks import concrete, replaced
+from .._infra.compile import compiled
 from .._model.dofs import translation_dofs
 
 # Shift of the stiffness for the subspace iteration and the estimates, relative to
@@ -45,6 +62,15 @@ from .._model.dofs import translation_dofs
 # singular stiffness factorisable and moves nothing that matters (the modes of interest lie
 # far below ``trace K0 / trace M0``).
 SHIFT_RTOL = 1e-10
+# Attachment directions whose coupling (module docstring, "Coupled attachments") is at most
+# this are dropped by the analyses that solve the reduced model at many speeds: their effect on
+# the retained eigenvalues after the second-order correction is O(coupling^2) = 1e-6, the
+# default `ModalReduction.rtol` (on ROSS's compressor the couplings are 3.5e-2 ... 5e-3 for
+# six directions, then 2.3e-4 and below).
+COUPLING_TOL = 1e-3
+# Below this many support DOFs every attachment is kept without computing the couplings: the
+# reduced eigen-solve (size 2 (basis + attachments)) would shrink by little.
+MIN_COUPLED_DOFS = 10
 # Rotors with more DOFs than this are reduced by default (``reduction="auto"``); smaller ones
 # are solved in full, where the full eigen-solve is as cheap as building a basis.
 AUTO_NDOF = 120
@@ -62,12 +88,22 @@ class ModalReduction(eqx.Module):
       ``(w_j / w_m)^(2 iterations)``.
     - `rtol`: the accuracy check: a mode (or forced response) whose estimated relative error
       exceeds it is reported (`RESULTS.reduction_inaccurate`).
+    - `attachments`: whether the supports' (and unbalance nodes') attachment vectors are in
+      the basis (static bool).
+    - `num_attachments`: how many of the supports' attachment directions, the most coupled
+      first (module docstring, "Coupled attachments"), the basis keeps (static int); ``None``:
+      every one, except that `campbell` and `stability_threshold` choose it at the call from
+      `coupling_tol`. Unbalance nodes' attachments are always kept.
+    - `coupling_tol`: the coupling below which `campbell` and `stability_threshold` drop an
+      attachment direction (static float, default 1e-3); ``None`` keeps them all.
     """
 
     num_vectors: int | None = eqx.field(static=True, default=None)
     iterations: int = eqx.field(static=True, default=8)
     rtol: float = eqx.field(static=True, default=1e-6)
     attachments: bool = eqx.field(static=True, default=True)
+    num_attachments: int | None = eqx.field(static=True, default=None)
+    coupling_tol: float | None = eqx.field(static=True, default=COUPLING_TOL)
 
     def __check_init__(self):
         if self.num_vectors is not None and (not isinstance(self.num_vectors, int) or self.num_vectors < 1):
@@ -77,6 +113,15 @@ class ModalReduction(eqx.Module):
             raise ValueError(f"ModalReduction.iterations={self.iterations!r} is invalid: give an int >= 1")
         if not (isinstance(self.rtol, (int, float)) and self.rtol > 0):
             raise ValueError(f"ModalReduction.rtol={self.rtol!r} is invalid: give a float > 0")
+        if self.num_attachments is not None and (isinstance(self.num_attachments, bool)
+                                                 or not isinstance(self.num_attachments, int)
+                                                 or self.num_attachments < 0):
+            raise ValueError(f"ModalReduction.num_attachments={self.num_attachments!r} is invalid: give an "
+                             "int >= 0 or None (every support's attachment, or chosen by coupling_tol)")
+        if self.coupling_tol is not None and not (isinstance(self.coupling_tol, (int, float))
+                                                  and 0 < self.coupling_tol < 1):
+            raise ValueError(f"ModalReduction.coupling_tol={self.coupling_tol!r} is invalid: give a float in "
+                             "(0, 1) or None (keep every attachment)")
 
 
 def resolve(reduction, rotor, where):
@@ -91,6 +136,38 @@ def resolve(reduction, rotor, where):
         return reduction
     raise ValueError(f"{where}: reduction={reduction!r} is invalid: pass None (the full model), "
                      "'auto' or rj.ModalReduction(...)")
+
+
+def resolve_attachments(reduction, rotor, speed, num_modes):
+    """`reduction` with `ModalReduction.num_attachments` chosen from its `coupling_tol` (module
+    docstring, "Coupled attachments"), for an analysis that solves the reduced model at many
+    speeds with its basis built at the reference `speed` (rad/s).
+
+    The couplings are computed here, on concrete values, by a compiled program of their own; the
+    count kept (rounded up to even: the x and y directions of a support come in pairs) is then a
+    static setting of the analysis's program, which a new count compiles again (a new rotor's
+    values leave it as it is unless they change its supports' coupling class). ``None``, a
+    `num_attachments` given, ``coupling_tol=None``, no attachments, fewer than
+    `MIN_COUPLED_DOFS` support DOFs, or a traced rotor or speed (a user's
+    `jax.vmap`/`jax.grad`): `reduction` as it is, every attachment kept.
+    """
+    if (reduction is None or reduction.num_attachments is not None or reduction.coupling_tol is None
+            or not reduction.attachments):
+        return reduction
+    if concrete(speed) is None or any(isinstance(x, jax.core.Tracer) for x in jax.tree_util.tree_leaves(rotor)):
+        return reduction
+    if attachment_dofs(rotor).size < MIN_COUPLED_DOFS:
+        return reduction
+    from .modal import default_vectors  # the same basis size as the analysis's own
+
+    nv = reduction.num_vectors or default_vectors(num_modes)
+    s = np.asarray(_coupling_jit(rotor, jnp.asarray(concrete(speed), dtype=float), nv, reduction.iterations,
+                                 num_modes))
+    count = int(np.sum(s > reduction.coupling_tol))
+    count += count % 2
+    if count >= s.size:
+        return reduction
+    return replaced(reduction, num_attachments=count)
 
 
 def _stiffness_damped(rotor):
@@ -214,17 +291,20 @@ def _ritz(Q, M0, K0):
     return Q @ (Li.T @ U), ev
 
 
-def build(rotor, speed, num_vectors, iterations, include_seals=True, unbalance=(), attachments=True) -> ReducedModel:
-    """The `ReducedModel` of `rotor`, its basis built at the reference `speed` (rad/s)."""
+def _subspace(rotor, speed, num_vectors, iterations, include_seals):
+    """The undamped model at the reference `speed` and its lowest-mode subspace: ``(st, st0,
+    index, M0, K0, sigma, solve, X, blocks)``, ``X`` (n, b) orthonormal after `iterations` block
+    subspace-iteration steps, ``blocks`` the supports' stopped ``(k, c, m)`` there."""
     stopped = jax.lax.stop_gradient(rotor)
     st = assemble_structure(rotor)
     st0 = jax.lax.stop_gradient(st)
     index = support_index(rotor, include_seals)
-    _, (k, _, mb) = support_blocks(stopped, jax.lax.stop_gradient(speed), include_seals)
+    speed0 = jax.lax.stop_gradient(speed)
+    _, (k, c, mb) = support_blocks(stopped, speed0, include_seals)
     scatter = lambda X, b: X.at[index[:, :, None], index[:, None, :]].add(b)
     # the undamped, non-gyroscopic model at the reference speed (supports' direct parts)
     M0 = _sym(scatter(st0.M, mb))
-    K0 = _sym(scatter(st0.K, k) + jax.lax.stop_gradient(speed) * st0.K_v)
+    K0 = _sym(scatter(st0.K, k) + speed0 * st0.K_v)
     n = M0.shape[0]
     sigma = SHIFT_RTOL * jnp.trace(K0) / jnp.trace(M0)
     lu = jax.scipy.linalg.lu_factor(K0 + sigma * M0)
@@ -235,9 +315,62 @@ def build(rotor, speed, num_vectors, iterations, include_seals=True, unbalance=(
         return jnp.linalg.qr(solve(M0 @ X))[0]
 
     X = jax.lax.fori_loop(0, iterations, step, jnp.linalg.qr(_starts(n, b))[0])
-    dofs = attachment_dofs(rotor, include_seals, unbalance) if attachments else np.zeros(0, int)
-    if dofs.size:
-        A = solve(jnp.zeros((n, dofs.size)).at[dofs, np.arange(dofs.size)].set(1.0))
+    return st, st0, index, M0, K0, sigma, solve, X, (k, c, mb)
+
+
+def _unit_loads(n, dofs):
+    return jnp.zeros((n, dofs.size)).at[dofs, np.arange(dofs.size)].set(1.0)
+
+
+def _coupled(X, M0, K0, solve, index, blocks, dofs, num_modes):
+    """The supports' attachment directions, most coupled first: ``(s, D)``, ``s`` (p,) the
+    couplings (descending) and ``D`` (n, p) the residual static responses along them (module
+    docstring, "Coupled attachments"); `dofs` (p,) the supports' DOFs (`attachment_dofs`), the
+    weights' frequency that of the `num_modes`-th undamped mode of the subspace."""
+    n = M0.shape[0]
+    A = solve(_unit_loads(n, dofs))
+    # the retained subspace's part, removed M0-orthogonally: what is left is the residual flexibility
+    R = A - X @ jnp.linalg.solve(_sym(X.T @ M0 @ X), X.T @ (M0 @ A))
+    G = _sym(R[dofs])
+    ev = _ritz(X, M0, K0)[1]
+    w_top = jnp.sqrt(jnp.maximum(ev[min(num_modes, ev.shape[0]) - 1], 0.0))
+    k, c, mb = (jnp.abs(b).sum(-1) for b in blocks)  # (s, 2): row sums of the (2, 2) blocks
+    scale = jnp.zeros(n).at[index.ravel()].add((k + w_top * c + w_top**2 * mb).ravel())[dofs]
+    h = jnp.sqrt(scale)
+    s, U = jnp.linalg.eigh(_sym(h[:, None] * G * h[None, :]))
+    s, U = s[::-1], U[:, ::-1]
+    return s, R @ (h[:, None] * U)
+
+
+def coupling_spectrum(rotor, speed, num_vectors, iterations, num_modes, include_seals=True):
+    """The couplings ``s`` (p,) of the supports' attachment directions, descending (module
+    docstring, "Coupled attachments"), with the basis `build` makes at `speed` (rad/s) for an
+    analysis of `num_modes` modes."""
+    _, _, index, M0, K0, _, solve, X, blocks = _subspace(rotor, speed, num_vectors, iterations, include_seals)
+    dofs = attachment_dofs(rotor, include_seals)
+    return jax.lax.stop_gradient(_coupled(X, M0, K0, solve, index, blocks, dofs, num_modes)[0])
+
+
+_coupling_jit = compiled(coupling_spectrum)
+
+
+def build(rotor, speed, num_vectors, iterations, include_seals=True, unbalance=(), attachments=True,
+          num_attachments=None, num_modes=None) -> ReducedModel:
+    """The `ReducedModel` of `rotor`, its basis built at the reference `speed` (rad/s);
+    `num_attachments`: the supports' attachment directions kept, the most coupled first for an
+    analysis of `num_modes` modes (``None``: every support DOF's attachment)."""
+    st, st0, index, M0, K0, sigma, solve, X, blocks = _subspace(rotor, speed, num_vectors, iterations,
+                                                                 include_seals)
+    n = M0.shape[0]
+    supports = attachment_dofs(rotor, include_seals)
+    if attachments and num_attachments is not None and num_attachments < supports.size:
+        D = _coupled(X, M0, K0, solve, index, blocks, supports, num_modes or X.shape[1])[1][:, :num_attachments]
+        extra = np.setdiff1d(attachment_dofs(rotor, include_seals, unbalance), supports)
+        A = jnp.concatenate([D, solve(_unit_loads(n, extra))], axis=1) if extra.size else D
+    else:
+        dofs = attachment_dofs(rotor, include_seals, unbalance) if attachments else np.zeros(0, int)
+        A = solve(_unit_loads(n, dofs)) if dofs.size else None
+    if A is not None and A.shape[1]:
         X = jnp.concatenate([X, A / jnp.linalg.norm(A, axis=0, keepdims=True)], axis=1)
     X = jnp.linalg.qr(X[:, : min(X.shape[1], n)])[0]
     V, ev = _ritz(X, M0, K0)

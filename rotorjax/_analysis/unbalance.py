@@ -171,7 +171,7 @@ def _reduced_response(rotor, speeds, frequencies, force, loaded, reduction):
 
     nv = reduction.num_vectors or FORCED_VECTORS
     model = _reduction.build(rotor, reference_speed(speeds), nv, reduction.iterations, unbalance=loaded,
-                             attachments=reduction.attachments)
+                             attachments=reduction.attachments, num_attachments=reduction.num_attachments)
     stopped = jax.lax.stop_gradient(rotor)
     V = model.V
     vmul = lambda A, x: A @ x.real + 1j * (A @ x.imag)
