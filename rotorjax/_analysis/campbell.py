@@ -97,7 +97,7 @@ def campbell(rotor, speeds, num_modes=12, hysteretic=HYSTERETIC_DEFAULT, reducti
     reduction = _reduction.resolve(reduction, rotor, "campbell")
     rotor = check_supports_here(rotor, speeds, "campbell")
     speeds = jnp.asarray(speeds, dtype=float)
-    reduction = _reduction.resolve_attachments(reduction, rotor, reference_speed(speeds), num_modes)
+    reduction = _reduction.resolve_attachments(reduction, rotor, reference_speed(speeds), num_modes, "campbell")
     return _campbell_jit(rotor, speeds, num_modes, hysteretic, reduction)
 
 

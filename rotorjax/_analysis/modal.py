@@ -371,14 +371,9 @@ def _modes(sm, rotor, num_modes, hysteretic, khpf=None):
     return *out, -1.0
 
 
-def default_vectors(num_modes):
-    """The default basis size of a modal analysis of `num_modes` modes (`ModalReduction.num_vectors`)."""
-    return num_modes + 16
-
-
 def build_basis(rotor, speed, num_modes, reduction, unbalance=()):
     """The `ReducedModel` of `rotor` for `num_modes` modes, built at `speed` (rad/s)."""
-    nv = reduction.num_vectors or default_vectors(num_modes)
+    nv = reduction.num_vectors or _reduction.default_vectors(num_modes)
     return _reduction.build(rotor, speed, nv, reduction.iterations, unbalance=unbalance,
                             attachments=reduction.attachments, num_attachments=reduction.num_attachments,
                             num_modes=num_modes)

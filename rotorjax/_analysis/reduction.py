@@ -138,10 +138,15 @@ def resolve(reduction, rotor, where):
                      "'auto' or rj.ModalReduction(...)")
 
 
-def resolve_attachments(reduction, rotor, speed, num_modes):
+def default_vectors(num_modes):
+    """The default basis size of a modal analysis of `num_modes` modes (`ModalReduction.num_vectors`)."""
+    return num_modes + 16
+
+
+def resolve_attachments(reduction, rotor, speed, num_modes, where="the reduced basis"):
     """`reduction` with `ModalReduction.num_attachments` chosen from its `coupling_tol` (module
-    docstring, "Coupled attachments"), for an analysis that solves the reduced model at many
-    speeds with its basis built at the reference `speed` (rad/s).
+    docstring, "Coupled attachments"), for the analysis `where` that solves the reduced model at
+    many speeds with its basis built at the reference `speed` (rad/s).
 
     The couplings are computed here, on concrete values, by a compiled program of their own; the
     count kept (rounded up to even: the x and y directions of a support come in pairs) is then a
@@ -158,11 +163,14 @@ def resolve_attachments(reduction, rotor, speed, num_modes):
         return reduction
     if attachment_dofs(rotor).size < MIN_COUPLED_DOFS:
         return reduction
-    from .modal import default_vectors  # the same basis size as the analysis's own
+    from .._elements.journal_bearing import check_supports_here
 
     nv = reduction.num_vectors or default_vectors(num_modes)
-    s = np.asarray(_coupling_jit(rotor, jnp.asarray(concrete(speed), dtype=float), nv, reduction.iterations,
-                                 num_modes))
+    # the supports' run-time checks made here, at the reference speed, so that the couplings'
+    # program holds no host callback and is kept on disk (`check_supports_here`)
+    speed = np.asarray(concrete(speed), dtype=float)
+    checked = check_supports_here(rotor, speed, f"{where} (the reduced basis's reference speed)")
+    s = np.asarray(_coupling_jit(checked, jnp.asarray(speed), nv, reduction.iterations, num_modes))
     count = int(np.sum(s > reduction.coupling_tol))
     count += count % 2
     if count >= s.size:
