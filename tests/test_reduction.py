@@ -159,14 +159,14 @@ def test_coupled_attachments_are_chosen_on_concrete_values_only():
     small = _rotor(6)
     assert attachment_dofs(small).size < MIN_COUPLED_DOFS
     red = rj.ModalReduction()
-    assert resolve_attachments(red, small, 500.0, 6) is red
+    assert resolve_attachments(red, small, 500.0, 6) == (red, None)
     many = _many_supports()
     assert attachment_dofs(many).size >= MIN_COUPLED_DOFS
     for given in (rj.ModalReduction(num_attachments=3), rj.ModalReduction(coupling_tol=None), None):
-        assert resolve_attachments(given, many, 500.0, 6) is given
+        assert resolve_attachments(given, many, 500.0, 6) == (given, None)
     seen = []
     jax.eval_shape(lambda r: seen.append(resolve_attachments(red, r, 500.0, 6)) or r.ndof, many)
-    assert seen == [red]
+    assert seen == [(red, None)]
 
 
 def _many_supports():
@@ -189,7 +189,7 @@ def test_compressor_example_agrees_with_full():
     # speed by the modal program compiled above. A basis with too few of them is reported.
     speeds = np.linspace(420.0, 1150.0, 4)
     assert _reduction.attachment_dofs(rotor).size == 28
-    kept = _reduction.resolve_attachments(rj.ModalReduction(), rotor, 785.0, 8).num_attachments
+    kept = _reduction.resolve_attachments(rj.ModalReduction(), rotor, 785.0, 8)[0].num_attachments
     assert kept is not None and 4 <= kept < 28, kept
     camp = rj.campbell(rotor, speeds, num_modes=8)
     assert bool(camp.result == RESULTS.successful), np.max(np.asarray(camp.error))

@@ -97,16 +97,17 @@ def campbell(rotor, speeds, num_modes=12, hysteretic=HYSTERETIC_DEFAULT, reducti
     reduction = _reduction.resolve(reduction, rotor, "campbell")
     rotor = check_supports_here(rotor, speeds, "campbell")
     speeds = jnp.asarray(speeds, dtype=float)
-    reduction = _reduction.resolve_attachments(reduction, rotor, reference_speed(speeds), num_modes, "campbell")
-    return _campbell_jit(rotor, speeds, num_modes, hysteretic, reduction)
+    reduction, prebuilt = _reduction.resolve_attachments(reduction, rotor, reference_speed(speeds), num_modes,
+                                                         "campbell")
+    return _campbell_jit(rotor, speeds, num_modes, hysteretic, reduction, prebuilt)
 
 
 @compiled
-def _campbell_jit(rotor, speeds, num_modes, hysteretic, reduction=None):
+def _campbell_jit(rotor, speeds, num_modes, hysteretic, reduction=None, prebuilt=None):
     if reduction is None:
         res = jax.vmap(lambda s: modal_core(rotor, s, num_modes, hysteretic))(speeds)
     else:
-        model = build_basis(rotor, reference_speed(speeds), num_modes, reduction)
+        model = build_basis(rotor, reference_speed(speeds), num_modes, reduction, prebuilt=prebuilt)
         res = jax.vmap(lambda s: reduced_modal(model, rotor, s, num_modes, hysteretic, reduction.rtol))(speeds)
     order, mac = _track(res.mode_shapes)
     result = RESULTS.where(jnp.any(res.result != RESULTS.successful), RESULTS.reduction_inaccurate,

@@ -371,12 +371,13 @@ def _modes(sm, rotor, num_modes, hysteretic, khpf=None):
     return *out, -1.0
 
 
-def build_basis(rotor, speed, num_modes, reduction, unbalance=()):
-    """The `ReducedModel` of `rotor` for `num_modes` modes, built at `speed` (rad/s)."""
+def build_basis(rotor, speed, num_modes, reduction, unbalance=(), prebuilt=None):
+    """The `ReducedModel` of `rotor` for `num_modes` modes, built at `speed` (rad/s) (`prebuilt`:
+    as `reduction.build`'s)."""
     nv = reduction.num_vectors or _reduction.default_vectors(num_modes)
     return _reduction.build(rotor, speed, nv, reduction.iterations, unbalance=unbalance,
                             attachments=reduction.attachments, num_attachments=reduction.num_attachments,
-                            num_modes=num_modes)
+                            num_modes=num_modes, prebuilt=prebuilt)
 
 
 def reduced_modal(model, rotor, speed, num_modes, hysteretic, rtol) -> ModalResults:

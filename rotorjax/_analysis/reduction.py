@@ -151,18 +151,20 @@ def resolve_attachments(reduction, rotor, speed, num_modes, where="the reduced b
     The couplings are computed here, on concrete values, by a compiled program of their own; the
     count kept (rounded up to even: the x and y directions of a support come in pairs) is then a
     static setting of the analysis's program, which a new count compiles again (a new rotor's
-    values leave it as it is unless they change its supports' coupling class). ``None``, a
+    values leave it as it is unless they change its supports' coupling class). **Returns:**
+    ``(reduction, prebuilt)``, `prebuilt` the basis's parts computed there (`coupling_spectrum`),
+    for the analysis's `build` (``None`` where the count was not chosen here). ``None``, a
     `num_attachments` given, ``coupling_tol=None``, no attachments, fewer than
     `MIN_COUPLED_DOFS` support DOFs, or a traced rotor or speed (a user's
     `jax.vmap`/`jax.grad`): `reduction` as it is, every attachment kept.
     """
     if (reduction is None or reduction.num_attachments is not None or reduction.coupling_tol is None
             or not reduction.attachments):
-        return reduction
+        return reduction, None
     if concrete(speed) is None or any(isinstance(x, jax.core.Tracer) for x in jax.tree_util.tree_leaves(rotor)):
-        return reduction
+        return reduction, None
     if attachment_dofs(rotor).size < MIN_COUPLED_DOFS:
-        return reduction
+        return reduction, None
     from .._elements.journal_bearing import check_supports_here
 
     nv = reduction.num_vectors or default_vectors(num_modes)
@@ -170,12 +172,13 @@ def resolve_attachments(reduction, rotor, speed, num_modes, where="the reduced b
     # program holds no host callback and is kept on disk (`check_supports_here`)
     speed = np.asarray(concrete(speed), dtype=float)
     checked = check_supports_here(rotor, speed, f"{where} (the reduced basis's reference speed)")
-    s = np.asarray(_coupling_jit(checked, jnp.asarray(speed), nv, reduction.iterations, num_modes))
+    s, prebuilt = _coupling_jit(checked, jnp.asarray(speed), nv, reduction.iterations, num_modes)
+    s = np.asarray(s)
     count = int(np.sum(s > reduction.coupling_tol))
     count += count % 2
     if count >= s.size:
-        return reduction
-    return replaced(reduction, num_attachments=count)
+        return reduction, None
+    return replaced(reduction, num_attachments=count), prebuilt
 
 
 def _stiffness_damped(rotor):
@@ -299,10 +302,9 @@ def _ritz(Q, M0, K0):
     return Q @ (Li.T @ U), ev
 
 
-def _subspace(rotor, speed, num_vectors, iterations, include_seals):
-    """The undamped model at the reference `speed` and its lowest-mode subspace: ``(st, st0,
-    index, M0, K0, sigma, solve, X, blocks)``, ``X`` (n, b) orthonormal after `iterations` block
-    subspace-iteration steps, ``blocks`` the supports' stopped ``(k, c, m)`` there."""
+def _model0(rotor, speed, include_seals):
+    """The undamped, non-gyroscopic model at the reference `speed`: ``(st, st0, index, M0, K0,
+    sigma, blocks)``, ``blocks`` the supports' stopped ``(k, c, m)`` there."""
     stopped = jax.lax.stop_gradient(rotor)
     st = assemble_structure(rotor)
     st0 = jax.lax.stop_gradient(st)
@@ -313,8 +315,15 @@ def _subspace(rotor, speed, num_vectors, iterations, include_seals):
     # the undamped, non-gyroscopic model at the reference speed (supports' direct parts)
     M0 = _sym(scatter(st0.M, mb))
     K0 = _sym(scatter(st0.K, k) + speed0 * st0.K_v)
-    n = M0.shape[0]
     sigma = SHIFT_RTOL * jnp.trace(K0) / jnp.trace(M0)
+    return st, st0, index, M0, K0, sigma, (k, c, mb)
+
+
+def _subspace(rotor, speed, num_vectors, iterations, include_seals):
+    """`_model0` and its lowest-mode subspace: ``(st, st0, index, M0, K0, sigma, solve, X,
+    blocks)``, ``X`` (n, b) orthonormal after `iterations` block subspace-iteration steps."""
+    st, st0, index, M0, K0, sigma, blocks = _model0(rotor, speed, include_seals)
+    n = M0.shape[0]
     lu = jax.scipy.linalg.lu_factor(K0 + sigma * M0)
     solve = lambda b: jax.scipy.linalg.lu_solve(lu, b)
     b = min(num_vectors, n)
@@ -323,7 +332,7 @@ def _subspace(rotor, speed, num_vectors, iterations, include_seals):
         return jnp.linalg.qr(solve(M0 @ X))[0]
 
     X = jax.lax.fori_loop(0, iterations, step, jnp.linalg.qr(_starts(n, b))[0])
-    return st, st0, index, M0, K0, sigma, solve, X, (k, c, mb)
+    return st, st0, index, M0, K0, sigma, solve, X, blocks
 
 
 def _unit_loads(n, dofs):
@@ -353,20 +362,30 @@ def _coupled(X, M0, K0, solve, index, blocks, dofs, num_modes):
 def coupling_spectrum(rotor, speed, num_vectors, iterations, num_modes, include_seals=True):
     """The couplings ``s`` (p,) of the supports' attachment directions, descending (module
     docstring, "Coupled attachments"), with the basis `build` makes at `speed` (rad/s) for an
-    analysis of `num_modes` modes."""
-    _, _, index, M0, K0, _, solve, X, blocks = _subspace(rotor, speed, num_vectors, iterations, include_seals)
+    analysis of `num_modes` modes, and the parts of that basis an analysis then takes as
+    arguments instead of building them again (`build`'s `prebuilt`): ``(s, (X, D, Kinv))``,
+    the subspace (n, b), the directions (n, p) in the couplings' order and the inverse of the
+    shifted stiffness (n, n), all without gradients."""
+    _, _, index, M0, K0, sigma, solve, X, blocks = _subspace(rotor, speed, num_vectors, iterations, include_seals)
     dofs = attachment_dofs(rotor, include_seals)
-    return jax.lax.stop_gradient(_coupled(X, M0, K0, solve, index, blocks, dofs, num_modes)[0])
+    s, D = _coupled(X, M0, K0, solve, index, blocks, dofs, num_modes)
+    return jax.lax.stop_gradient((s, (X, D, solve(jnp.eye(M0.shape[0])))))
 
 
 _coupling_jit = compiled(coupling_spectrum)
 
 
 def build(rotor, speed, num_vectors, iterations, include_seals=True, unbalance=(), attachments=True,
-          num_attachments=None, num_modes=None) -> ReducedModel:
+          num_attachments=None, num_modes=None, prebuilt=None) -> ReducedModel:
     """The `ReducedModel` of `rotor`, its basis built at the reference `speed` (rad/s);
     `num_attachments`: the supports' attachment directions kept, the most coupled first for an
-    analysis of `num_modes` modes (``None``: every support DOF's attachment)."""
+    analysis of `num_modes` modes (``None``: every support DOF's attachment); `prebuilt`: the
+    ``(X, D, Kinv)`` of `coupling_spectrum` at that speed (no unbalance nodes), so that this
+    program holds no second factorisation and subspace iteration."""
+    if prebuilt is not None:
+        st, st0, index, M0, K0, sigma, _ = _model0(rotor, speed, include_seals)
+        X, D, Kinv = prebuilt
+        return _finish(rotor, st, st0, index, M0, K0, sigma, X, D[:, :num_attachments], Kinv, include_seals)
     st, st0, index, M0, K0, sigma, solve, X, blocks = _subspace(rotor, speed, num_vectors, iterations,
                                                                  include_seals)
     n = M0.shape[0]
@@ -378,6 +397,12 @@ def build(rotor, speed, num_vectors, iterations, include_seals=True, unbalance=(
     else:
         dofs = attachment_dofs(rotor, include_seals, unbalance) if attachments else np.zeros(0, int)
         A = solve(_unit_loads(n, dofs)) if dofs.size else None
+    return _finish(rotor, st, st0, index, M0, K0, sigma, X, A, solve(jnp.eye(n)), include_seals)
+
+
+def _finish(rotor, st, st0, index, M0, K0, sigma, X, A, Kinv, include_seals):
+    """`build`'s basis from the subspace `X` and the attachments `A` (``None``: none) on."""
+    n = M0.shape[0]
     if A is not None and A.shape[1]:
         X = jnp.concatenate([X, A / jnp.linalg.norm(A, axis=0, keepdims=True)], axis=1)
     X = jnp.linalg.qr(X[:, : min(X.shape[1], n)])[0]
@@ -392,7 +417,7 @@ def build(rotor, speed, num_vectors, iterations, include_seals=True, unbalance=(
     return ReducedModel(V=V, omega=jnp.sign(ev) * jnp.sqrt(jnp.abs(ev)), kdiag=jax.lax.stop_gradient(ev + sigma),
                         structure=structure, XV=XV,
                         XtV=XtV, KhPf=KhPf, full=st0, Ks=jax.lax.stop_gradient(K0 + sigma * M0),
-                        Kinv=jax.lax.stop_gradient(solve(jnp.eye(n))),
+                        Kinv=jax.lax.stop_gradient(Kinv),
                         support_dofs=tuple(map(tuple, index.tolist())),
                         include_seals=include_seals)
 

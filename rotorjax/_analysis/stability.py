@@ -73,7 +73,8 @@ class AbstractThresholdMethod(eqx.Module):
         check_count(self.n_grid, type(self).__name__, "n_grid", 2)
 
     @abc.abstractmethod
-    def solve(self, rotor, lo, hi, num_modes, hysteretic, reduction=None) -> "StabilityThresholdResults":
+    def solve(self, rotor, lo, hi, num_modes, hysteretic, reduction=None,
+              prebuilt=None) -> "StabilityThresholdResults":
         """The threshold of `rotor` in ``(lo, hi)`` rad/s (arrays), compiled; `reduction`: ``None``
         (the full model) or a `ModalReduction`."""
 
@@ -93,8 +94,9 @@ class GridBisection(AbstractThresholdMethod):
     n_grid: int = eqx.field(static=True, default=64)
     bisections: int = eqx.field(static=True, default=60)
 
-    def solve(self, rotor, lo, hi, num_modes, hysteretic, reduction=None):
-        return _threshold_jit(rotor, lo, hi, self.n_grid, num_modes, hysteretic, self.bisections, reduction)
+    def solve(self, rotor, lo, hi, num_modes, hysteretic, reduction=None, prebuilt=None):
+        return _threshold_jit(rotor, lo, hi, self.n_grid, num_modes, hysteretic, self.bisections, reduction,
+                              prebuilt)
 
 
 class BatchNewton(AbstractThresholdMethod):
@@ -150,9 +152,9 @@ class BatchNewton(AbstractThresholdMethod):
     def __check_init__(self):
         check_count(self.max_iter, "BatchNewton", "max_iter", 1)
 
-    def solve(self, rotor, lo, hi, num_modes, hysteretic, reduction=None):
+    def solve(self, rotor, lo, hi, num_modes, hysteretic, reduction=None, prebuilt=None):
         return _threshold_batch_jit(rotor, lo, hi, self.n_grid, num_modes, hysteretic, self.max_iter,
-                                    float(self.rtol), reduction)
+                                    float(self.rtol), reduction, prebuilt)
 
 
 class StabilityThresholdResults(AbstractResults):
@@ -279,8 +281,8 @@ def _checked(rotor, speed_range, num_modes, hysteretic, analysis, reduction="aut
     if num_modes is None:
         num_modes = rotor.ndof if reduction is None else min(REDUCED_THRESHOLD_MODES, rotor.ndof)
     # the basis's reference speed (`_reference_basis`): the middle of the range
-    reduction = _reduction.resolve_attachments(reduction, rotor, 0.5 * (lo + hi), num_modes, analysis)
-    return num_modes, lo, hi, hysteretic, reduction
+    reduction, prebuilt = _reduction.resolve_attachments(reduction, rotor, 0.5 * (lo + hi), num_modes, analysis)
+    return num_modes, lo, hi, hysteretic, reduction, prebuilt
 
 
 def stability_threshold(rotor, speed_range, *, method=GridBisection(), num_modes=None,
@@ -337,9 +339,9 @@ def stability_threshold(rotor, speed_range, *, method=GridBisection(), num_modes
     if not isinstance(method, AbstractThresholdMethod):
         raise InputTypeError(f"stability_threshold: method={method!r} is invalid: pass a threshold method, "
                              "rotorjax.GridBisection() (the default) or rotorjax.BatchNewton()")
-    num_modes, lo, hi, hysteretic, reduction = _checked(rotor, speed_range, num_modes, hysteretic,
-                                                        "stability_threshold", reduction)
-    res = method.solve(rotor, lo, hi, num_modes, hysteretic, reduction)
+    num_modes, lo, hi, hysteretic, reduction, prebuilt = _checked(rotor, speed_range, num_modes, hysteretic,
+                                                                  "stability_threshold", reduction)
+    res = method.solve(rotor, lo, hi, num_modes, hysteretic, reduction, prebuilt)
     return throw_if_failed(res, res.result, throw, lambda: (
         f"stability_threshold on speed_range=({float(lo)}, {float(hi)}) rad/s: " + res.message()))
 
@@ -366,13 +368,13 @@ def _critical_growth(w, params):
     return _critical_mode(w, params)[0]
 
 
-def _reference_basis(stopped, lo, hi, num_modes, reduction):
+def _reference_basis(stopped, lo, hi, num_modes, reduction, prebuilt=None):
     """The call's one `ReducedModel` (``None`` for the full model), built at the middle of the
     range (`stability_threshold`: why)."""
     if reduction is None:
         return None
     ref = jax.lax.stop_gradient(0.5 * (lo + hi))
-    return build_basis(stopped, ref, num_modes, reduction)
+    return build_basis(stopped, ref, num_modes, reduction, prebuilt=prebuilt)
 
 
 def _verdict(result, error, speed_error, reduction):
@@ -384,9 +386,9 @@ def _verdict(result, error, speed_error, reduction):
 
 
 @compiled
-def _threshold_jit(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections, reduction=None):
+def _threshold_jit(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections, reduction=None, prebuilt=None):
     if reduction is not None:
-        return _threshold_reduced(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections, reduction)
+        return _threshold_reduced(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections, reduction, prebuilt)
     stopped = jax.lax.stop_gradient(rotor)
     a, b, result, _, _ = _threshold(stopped, jax.lax.stop_gradient(lo), jax.lax.stop_gradient(hi),
                                  n_grid, num_modes, hysteretic, bisections)
@@ -436,7 +438,7 @@ def _threshold_jit(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections, red
                                      result=result)
 
 
-def _threshold_reduced(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections, reduction):
+def _threshold_reduced(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections, reduction, prebuilt=None):
     """`_threshold_jit` on the call's one reduced model (`stability_threshold`, "Reduced model").
 
     The grid and the bisection bracket the crossing on the reduced model's own eigenvalues
@@ -449,7 +451,7 @@ def _threshold_reduced(rotor, lo, hi, n_grid, num_modes, hysteretic, bisections,
     taken there, as on the full model."""
     stopped = jax.lax.stop_gradient(rotor)
     lo0, hi0 = jax.lax.stop_gradient(lo), jax.lax.stop_gradient(hi)
-    model = _reference_basis(stopped, lo0, hi0, num_modes, reduction)
+    model = _reference_basis(stopped, lo0, hi0, num_modes, reduction, prebuilt)
     excess = lambda w: _galerkin_excess(stopped, w, num_modes, hysteretic, model)
     a, b, result, w_worst, r_last = _threshold(stopped, lo0, hi0, n_grid, num_modes, hysteretic, bisections,
                                                excess, only_crossed=True)
@@ -675,9 +677,10 @@ def _batch_residual(w, params):
 
 
 @compiled
-def _threshold_batch_jit(rotor, lo, hi, n_grid, num_modes, hysteretic, max_iter, rtol, reduction=None):
+def _threshold_batch_jit(rotor, lo, hi, n_grid, num_modes, hysteretic, max_iter, rtol, reduction=None,
+                         prebuilt=None):
     stopped = jax.lax.stop_gradient(rotor)
-    model = _reference_basis(stopped, lo, hi, num_modes, reduction)
+    model = _reference_basis(stopped, lo, hi, num_modes, reduction, prebuilt)
     result, c, start = _batch_search(stopped, jax.lax.stop_gradient(lo), jax.lax.stop_gradient(hi), n_grid,
                                      num_modes, hysteretic, max_iter, rtol, model)
     sign, shifted = _pencil_sign(rotor, hysteretic)
