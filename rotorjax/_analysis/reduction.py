@@ -65,8 +65,8 @@ SHIFT_RTOL = 1e-10
 # Attachment directions whose coupling (module docstring, "Coupled attachments") is at most
 # this are dropped by the analyses that solve the reduced model at many speeds: their effect on
 # the retained eigenvalues after the second-order correction is O(coupling^2) = 1e-6, the
-# default `ModalReduction.rtol` (on ROSS's compressor the couplings are 3.5e-2 ... 5e-3 for
-# six directions, then 2.3e-4 and below).
+# default `ModalReduction.rtol` (on ROSS's compressor, for an 8-mode Campbell diagram, the
+# couplings are 6.3e-2 ... 8.0e-3 for six directions, then 4.3e-4 and below).
 COUPLING_TOL = 1e-3
 # Below this many support DOFs every attachment is kept without computing the couplings: the
 # reduced eigen-solve (size 2 (basis + attachments)) would shrink by little.

@@ -76,7 +76,9 @@ class AbstractThresholdMethod(eqx.Module):
     def solve(self, rotor, lo, hi, num_modes, hysteretic, reduction=None,
               prebuilt=None) -> "StabilityThresholdResults":
         """The threshold of `rotor` in ``(lo, hi)`` rad/s (arrays), compiled; `reduction`: ``None``
-        (the full model) or a `ModalReduction`."""
+        (the full model) or a `ModalReduction`; `prebuilt`: ``None`` or the reduced basis's parts
+        that `stability_threshold` computed at the call (``rotorjax._analysis.reduction``,
+        "Coupled attachments")."""
 
 
 class GridBisection(AbstractThresholdMethod):
