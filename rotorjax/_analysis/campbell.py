@@ -96,10 +96,8 @@ def campbell(rotor, speeds, num_modes=12, hysteretic=HYSTERETIC_DEFAULT, reducti
     hysteretic = effective_hysteretic(rotor, hysteretic, "campbell")
     reduction = _reduction.resolve(reduction, rotor, "campbell")
     rotor = check_supports_here(rotor, speeds, "campbell")
-    speeds = jnp.asarray(speeds, dtype=float)
-    reduction, prebuilt = _reduction.resolve_attachments(reduction, rotor, reference_speed(speeds), num_modes,
-                                                         "campbell")
-    return _campbell_jit(rotor, speeds, num_modes, hysteretic, reduction, prebuilt)
+    reduction, prebuilt = _reduction.resolve_attachments(reduction, rotor, speeds, num_modes, "campbell")
+    return _campbell_jit(rotor, jnp.asarray(speeds, dtype=float), num_modes, hysteretic, reduction, prebuilt)
 
 
 @compiled

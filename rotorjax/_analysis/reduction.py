@@ -53,7 +53,7 @@ import numpy as np
 from jax import Array
 
 from .._model.assembly import SystemMatrices, assemble_structure, support_blocks, support_index
-from .._infra.checks import concrete, replaced
+from .._infra.checks import concrete, has_tracer, replaced
 from .._infra.compile import compiled
 from .._model.dofs import translation_dofs
 
@@ -143,10 +143,11 @@ def default_vectors(num_modes):
     return num_modes + 16
 
 
-def resolve_attachments(reduction, rotor, speed, num_modes, where="the reduced basis"):
+def resolve_attachments(reduction, rotor, speeds, num_modes, where="the reduced basis"):
     """`reduction` with `ModalReduction.num_attachments` chosen from its `coupling_tol` (module
     docstring, "Coupled attachments"), for the analysis `where` that solves the reduced model at
-    many speeds with its basis built at the reference `speed` (rad/s).
+    many speeds with its basis built at the middle of `speeds`' range (rad/s; the same value as
+    the analysis's own ``0.5 (min + max)``, computed here in NumPy and only where it is needed).
 
     The couplings are computed here, on concrete values, by a compiled program of their own; the
     count kept (rounded up to even: the x and y directions of a support come in pairs) is then a
@@ -155,22 +156,21 @@ def resolve_attachments(reduction, rotor, speed, num_modes, where="the reduced b
     ``(reduction, prebuilt)``, `prebuilt` the basis's parts computed there (`coupling_spectrum`),
     for the analysis's `build` (``None`` where the count was not chosen here). ``None``, a
     `num_attachments` given, ``coupling_tol=None``, no attachments, fewer than
-    `MIN_COUPLED_DOFS` support DOFs, or a traced rotor or speed (a user's
+    `MIN_COUPLED_DOFS` support DOFs, or traced speeds or rotor (a user's
     `jax.vmap`/`jax.grad`): `reduction` as it is, every attachment kept.
     """
     if (reduction is None or reduction.num_attachments is not None or reduction.coupling_tol is None
             or not reduction.attachments):
         return reduction, None
-    if concrete(speed) is None or any(isinstance(x, jax.core.Tracer) for x in jax.tree_util.tree_leaves(rotor)):
-        return reduction, None
-    if attachment_dofs(rotor).size < MIN_COUPLED_DOFS:
+    speeds = concrete(speeds)
+    if speeds is None or has_tracer(rotor) or attachment_dofs(rotor).size < MIN_COUPLED_DOFS:
         return reduction, None
     from .._elements.journal_bearing import check_supports_here
 
     nv = reduction.num_vectors or default_vectors(num_modes)
     # the supports' run-time checks made here, at the reference speed, so that the couplings'
     # program holds no host callback and is kept on disk (`check_supports_here`)
-    speed = np.asarray(concrete(speed), dtype=float)
+    speed = 0.5 * (np.min(speeds) + np.max(speeds))
     checked = check_supports_here(rotor, speed, f"{where} (the reduced basis's reference speed)")
     s, prebuilt = _coupling_jit(checked, jnp.asarray(speed), nv, reduction.iterations, num_modes)
     s = np.asarray(s)

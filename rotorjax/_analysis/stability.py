@@ -283,7 +283,7 @@ def _checked(rotor, speed_range, num_modes, hysteretic, analysis, reduction="aut
     if num_modes is None:
         num_modes = rotor.ndof if reduction is None else min(REDUCED_THRESHOLD_MODES, rotor.ndof)
     # the basis's reference speed (`_reference_basis`): the middle of the range
-    reduction, prebuilt = _reduction.resolve_attachments(reduction, rotor, 0.5 * (lo + hi), num_modes, analysis)
+    reduction, prebuilt = _reduction.resolve_attachments(reduction, rotor, speed_range, num_modes, analysis)
     return num_modes, lo, hi, hysteretic, reduction, prebuilt
 
 

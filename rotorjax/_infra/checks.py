@@ -33,10 +33,14 @@ def concrete(x):
         return None
     if isinstance(x, (jax.Array, np.ndarray, np.generic, float, int)):
         return np.asarray(x)
-    leaves = jax.tree_util.tree_leaves(x)
-    if any(isinstance(leaf, jax.core.Tracer) for leaf in leaves):
+    if has_tracer(x):
         return None
     return np.asarray(x)
+
+
+def has_tracer(tree) -> bool:
+    """Whether any leaf of `tree` is a tracer (it is inside a user's `jax.jit`, `vmap`, `grad`)."""
+    return any(isinstance(leaf, jax.core.Tracer) for leaf in jax.tree_util.tree_leaves(tree))
 
 
 def replaced(module, **changes):
