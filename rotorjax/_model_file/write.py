@@ -3,9 +3,9 @@
 import json
 from pathlib import Path
 
-import jax
 import numpy as np
 
+from .._infra.checks import has_tracer
 from .._infra.files import write_atomic
 from .._elements.bearing import COEFFICIENT_NAMES as _COEFFICIENTS
 from .._elements.journal_bearing import JournalBearing
@@ -151,7 +151,7 @@ def _tables(rotor):
     """The rotor as the file's top-level table (plain dicts, lists, floats, ints, bools, strings)."""
     if not isinstance(rotor, Rotor):
         raise ValueError(f"save: rotor={type(rotor).__name__} is invalid; fix: pass a rotorjax.Rotor")
-    if any(isinstance(leaf, jax.core.Tracer) for leaf in jax.tree_util.tree_leaves(rotor)):
+    if has_tracer(rotor):
         raise ValueError("rotorjax.save: the rotor holds traced values (it is inside jax.jit, grad or vmap); "
                          "fix: save a concrete rotor, outside the transformation")
     materials, ids = _material_tables(rotor)

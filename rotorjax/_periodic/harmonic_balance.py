@@ -72,7 +72,7 @@ import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
-from .._infra.checks import check_speed, concrete
+from .._infra.checks import check_speed, concrete, has_tracer
 from .._infra.compile import compiled
 from .._elements.nonlinear import AbstractNonlinearElement
 from .._model.dofs import translation_dofs
@@ -425,10 +425,6 @@ def _solve(problem, speed, x0, tol, max_iter, stability):
     return x, J, res, it, ecc, result, mu, Q, y0
 
 
-def _traced(tree):
-    return any(isinstance(leaf, jax.core.Tracer) for leaf in jax.tree_util.tree_leaves(tree))
-
-
 def _hb_residual(x, params):
     problem, speed = params
     return problem.residual(x, speed)
@@ -497,7 +493,7 @@ def harmonic_balance(rotor, speed, unbalance, *, harmonics=5, n_time=None, x0=No
     x, J, res, it, ecc, result, mu, Q, y0 = _solve(
         *stopped, None if x0 is None else jax.lax.stop_gradient(jnp.asarray(x0, dtype=float)),
         jnp.asarray(tol, dtype=float), jnp.asarray(max_iter), bool(stability))
-    if _traced((problem, speed)):
+    if has_tracer((problem, speed)):
         # Under jax.grad / jacfwd / jit / vmap: the orbit again, carrying its IFT derivatives
         # (a plain call has nothing to differentiate and skips this second program).
         x, Q, y0 = _finish(problem, speed, x, J)

@@ -3,6 +3,7 @@
 import numpy as np
 
 from .._elements.bearing import COEFFICIENT_NAMES as _COEFFICIENTS
+from .._infra.checks import has_tracer
 
 from .common import _WHY, _Problems, _import_ross, _name, _speed_axis_name
 
@@ -51,14 +52,13 @@ def to_ross(rotor, *, seal_speeds=None):
     damping on ROSS 3, seals without `seal_speeds` or nonlinear elements
     (`Rotor.nonlinear_elements`), naming every such element and field.
     """
-    import jax
 
     from .._model.rotor import Rotor
 
     rs = _import_ross()
     if not isinstance(rotor, Rotor):
         raise TypeError(f"to_ross(rotor={type(rotor).__name__}) is invalid: pass a rotorjax.Rotor")
-    if any(isinstance(x, jax.core.Tracer) for x in jax.tree_util.tree_leaves(rotor)):
+    if has_tracer(rotor):
         raise ValueError("to_ross: the rotor holds traced values (inside jit/grad/vmap); convert a concrete rotor")
     speeds = None if seal_speeds is None else _check_seal_speeds(seal_speeds)
     problems = _Problems(f"to_ross: this rotorjax Rotor has no ROSS {rs.__version__} equivalent")
