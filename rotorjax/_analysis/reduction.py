@@ -366,7 +366,7 @@ def coupling_spectrum(rotor, speed, num_vectors, iterations, num_modes, include_
     arguments instead of building them again (`build`'s `prebuilt`): ``(s, (X, D, Kinv))``,
     the subspace (n, b), the directions (n, p) in the couplings' order and the inverse of the
     shifted stiffness (n, n), all without gradients."""
-    _, _, index, M0, K0, sigma, solve, X, blocks = _subspace(rotor, speed, num_vectors, iterations, include_seals)
+    _, _, index, M0, K0, _, solve, X, blocks = _subspace(rotor, speed, num_vectors, iterations, include_seals)
     dofs = attachment_dofs(rotor, include_seals)
     s, D = _coupled(X, M0, K0, solve, index, blocks, dofs, num_modes)
     return jax.lax.stop_gradient((s, (X, D, solve(jnp.eye(M0.shape[0])))))
